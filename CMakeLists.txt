@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.22)
+project(mrac_toolkit VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(MRAC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MRAC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(Boost 1.74 REQUIRED)           # Boost.Odeint is header-only
+find_package(CLI11 REQUIRED)
+
+add_library(mrac_toolkit
+  src/common/error.cpp
+  src/config/json_reader.cpp
+  src/config/design.cpp
+  src/io/csv.cpp
+  src/io/output_dir.cpp
+  src/synth/transfer_function.cpp
+  src/synth/mrac_synthesis.cpp
+  src/synth/synthesis_json.cpp
+)
+add_library(mrac::toolkit ALIAS mrac_toolkit)
+target_include_directories(mrac_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(mrac_toolkit PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json Boost::headers)
+# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
+target_compile_options(mrac_toolkit PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+target_compile_definitions(mrac_toolkit PUBLIC MRAC_VERSION="${PROJECT_VERSION}")
+
+add_executable(mrac apps/mrac.cpp)
+target_link_libraries(mrac PRIVATE mrac::toolkit CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_options(mrac PRIVATE -Wall -Wextra -Wpedantic)
+
+if(MRAC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MRAC_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()

@@ -1,0 +1,72 @@
+// The `mrac` command line: synthesize, simulate, reproduce. See docs/cli.md.
+// Exit status: 0 success, 2 bad input (message on stderr, nothing written), 1 internal error.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "common/error.h"
+#include "config/design.h"
+#include "io/output_dir.h"
+#include "synth/mrac_synthesis.h"
+#include "synth/synthesis_json.h"
+
+namespace {
+
+mrac::SynthesisResult synthesize_design(const mrac::Design& design) {
+  if (design.reference_models.empty())
+    mrac::fail(design.source + ": reference_model", "is required for synthesis but missing");
+  mrac::SynthesisOptions options;
+  if (design.has_controller) {
+    if (design.controller.type != "mrac")
+      mrac::fail(design.source + ": controller.type",
+                 "synthesis computes the gains of the \"mrac\" controller (got \"" +
+                     design.controller.type + "\")");
+    options.lambda = design.controller.mrac.lambda;
+    options.l = design.controller.mrac.l;
+  }
+  options.lambda_path = design.source + ": controller.lambda";
+  options.l_path = design.source + ": controller.l";
+  std::vector<std::string> wheres;
+  for (const auto& p : design.reference_model_paths) wheres.push_back(design.source + ": " + p);
+  return mrac::synthesize_mrac(design.reference_models, options, wheres);
+}
+
+int run_synth(const std::string& design_path, const std::string& out) {
+  const mrac::Design design = mrac::load_design(design_path);
+  const std::string text = mrac::synthesis_to_json(synthesize_design(design));
+  if (out.empty()) std::cout << text;
+  else mrac::write_file_atomically(out, text);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mrac: design, simulate, tune and identify output-feedback MRAC for robot arms"};
+  app.set_version_flag("--version", std::string("mrac ") + MRAC_VERSION);
+  app.require_subcommand(1);
+
+  std::string design_path, out;
+  auto* synth = app.add_subcommand("synth", "Compute the MRAC gains d0, d1, d2, k, l by polynomial matching");
+  synth->add_option("design", design_path, "Design file (JSON): reference_model, controller, robot")->required();
+  synth->add_option("--out", out, "Write the gains to this JSON file instead of stdout");
+  synth->footer(
+      "Prints {\"joints\": [{lambda, d0, d1, d2, k, l, W, W_eta, W_phi, poles, ...}], "
+      "\"max_matching_error\"}.\nExit status 2 on a bad design (the message names the field).");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    if (*synth) return run_synth(design_path, out);
+  } catch (const mrac::InputError& e) {
+    std::cerr << "mrac: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "mrac: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

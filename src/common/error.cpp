@@ -1,0 +1,23 @@
+#include "common/error.h"
+
+#include <charconv>
+#include <cmath>
+
+namespace mrac {
+
+InputError::InputError(std::string where, std::string rule)
+    : std::runtime_error(where.empty() ? rule : where + ": " + rule),
+      where_(std::move(where)),
+      rule_(std::move(rule)) {}
+
+void fail(const std::string& where, const std::string& rule) { throw InputError(where, rule); }
+
+std::string format_number(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  char buffer[32];
+  auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+}  // namespace mrac

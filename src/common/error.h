@@ -1,0 +1,31 @@
+// The one error type for bad user input, and the helper that raises it.
+//
+// Every message the toolkit prints for a bad input has the same form:
+//   "<where>: <rule>"
+// where <where> is a JSON path ("controller.observer.L1[1]"), or "file:line:column" for logs,
+// optionally preceded by the file name. The command line maps InputError to exit status 2.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace mrac {
+
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string where, std::string rule);
+  const std::string& where() const { return where_; }
+  const std::string& rule() const { return rule_; }
+
+ private:
+  std::string where_;
+  std::string rule_;
+};
+
+// Throws InputError(where, rule). The single place messages are formed, so they cannot drift.
+[[noreturn]] void fail(const std::string& where, const std::string& rule);
+
+// Formats a double for messages: shortest round-trip representation ("0.1", "1e-06", "nan").
+std::string format_number(double value);
+
+}  // namespace mrac

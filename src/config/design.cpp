@@ -1,0 +1,488 @@
+#include "config/design.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/error.h"
+#include "config/json_reader.h"
+#include "io/csv.h"
+
+namespace mrac {
+
+namespace {
+
+using config::Json;
+using config::Node;
+using config::ObjectReader;
+using config::require;
+
+Json to_json(const Eigen::VectorXd& v) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+double positive(const Node& node) {
+  const double x = node.number();
+  require(x > 0, node.path(), "must be > 0 (got " + format_number(x) + ")");
+  return x;
+}
+
+double non_negative(const Node& node) {
+  const double x = node.number();
+  require(x >= 0, node.path(), "must be >= 0 (got " + format_number(x) + ")");
+  return x;
+}
+
+void require_all(const Eigen::VectorXd& v, const std::string& path, bool strictly_positive) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    const bool ok = strictly_positive ? v[i] > 0 : v[i] >= 0;
+    require(ok, path + (v.size() > 1 ? "[" + std::to_string(i) + "]" : ""),
+            std::string(strictly_positive ? "must be > 0" : "must be >= 0") + " (got " +
+                format_number(v[i]) + ")");
+  }
+}
+
+// Optional per-joint (or one-for-all) vector; non-negative; default zeros recorded.
+Eigen::VectorXd per_joint(ObjectReader& r, const std::string& key, int n, double fallback,
+                          bool strictly_positive = false) {
+  auto node = r.find(key);
+  if (!node) {
+    r.record(key, fallback);
+    return Eigen::VectorXd::Constant(n, fallback);
+  }
+  Eigen::VectorXd v = node->vector_or_scalar(n);
+  require_all(v, node->path(), strictly_positive);
+  return v;
+}
+
+// ---- robot -------------------------------------------------------------------------------
+
+TwoLinkPhysical read_physical(const Node& node) {
+  ObjectReader r(node);
+  const Eigen::VectorXd m = r.at("masses").vector(2);
+  const Eigen::VectorXd l = r.at("lengths").vector(2);
+  require_all(m, r.child_path("masses"), true);
+  require_all(l, r.child_path("lengths"), true);
+  TwoLinkPhysical p;
+  p.m1 = m[0], p.m2 = m[1], p.l1 = l[0], p.l2 = l[1];
+  Eigen::VectorXd lc = l / 2, inertia(2);
+  inertia << m[0] * l[0] * l[0] / 12, m[1] * l[1] * l[1] / 12;  // uniform rods by default
+  if (auto n = r.find("com_distances")) {
+    lc = n->vector(2);
+    require_all(lc, n->path(), false);
+  } else {
+    r.record("com_distances", to_json(lc));
+  }
+  if (auto n = r.find("inertias")) {
+    inertia = n->vector(2);
+    require_all(inertia, n->path(), false);
+  } else {
+    r.record("inertias", to_json(inertia));
+  }
+  p.lc1 = lc[0], p.lc2 = lc[1], p.I1 = inertia[0], p.I2 = inertia[1];
+  r.finish();
+  return p;
+}
+
+Eigen::VectorXd two_link_theta(const TwoLinkPhysical& p) {
+  Eigen::VectorXd t(5);
+  t << p.m1 * p.lc1 * p.lc1 + p.I1 + p.m2 * p.l1 * p.l1, p.I2 + p.m2 * p.lc2 * p.lc2,
+      p.m2 * p.l1 * p.lc2, p.m1 * p.lc1 + p.m2 * p.l1, p.m2 * p.lc2;
+  return t;
+}
+
+void check_two_link_theta(const Eigen::VectorXd& t, const std::string& path) {
+  // theta1, theta2 > 0 and theta1 theta2 > theta3^2 keep D(q) positive definite for every q.
+  require(t[0] > 0 && t[1] > 0, path, "theta1 and theta2 must be > 0 (inertias)");
+  require(t[0] * t[1] > t[2] * t[2], path,
+          "must satisfy theta1 theta2 > theta3^2, or D(q) is not positive definite for all q");
+}
+
+RobotSpec read_robot(const Node& node) {
+  ObjectReader r(node);
+  RobotSpec robot;
+  robot.model = r.string("model", "");
+  if (robot.model.empty()) {
+    robot.joints = r.at("joints").integer();
+    require(robot.joints >= 1, r.child_path("joints"), "must be >= 1");
+  } else if (robot.model == "two_link_planar") {
+    robot.joints = 2;
+    if (auto j = r.find("joints"))
+      require(j->integer() == 2, j->path(), "must be 2 for model two_link_planar");
+    auto phys = r.find("physical");
+    auto theta = r.find("theta");
+    require(phys || theta, r.path().empty() ? "robot" : r.path(),
+            "give \"physical\" (masses, lengths, ...) or \"theta\" (5 numbers)");
+    if (phys) {
+      robot.physical = read_physical(*phys);
+      robot.theta = two_link_theta(*robot.physical);
+      // Both given (as in an effective design): they must agree.
+      if (theta) {
+        const Eigen::VectorXd given = theta->vector(5);
+        require((given - robot.theta).cwiseAbs().maxCoeff() <= 1e-9 * robot.theta.cwiseAbs().maxCoeff(),
+                theta->path(), "disagrees with the theta computed from robot.physical");
+      }
+    } else {
+      robot.theta = theta->vector(5);
+    }
+    check_two_link_theta(robot.theta, r.child_path(phys ? "physical" : "theta"));
+    r.record("theta", to_json(robot.theta));
+  } else {
+    fail(r.child_path("model"), "unknown robot model \"" + robot.model +
+                                    "\" (known: \"two_link_planar\", or omit it and give \"joints\")");
+  }
+  robot.gravity = r.number("gravity", 9.81);
+  require(robot.gravity >= 0, r.child_path("gravity"), "must be >= 0 [m/s^2]");
+  robot.q1_offset = r.number("q1_offset", 0.0);
+  robot.viscous = Eigen::VectorXd::Zero(robot.joints);
+  robot.coulomb = Eigen::VectorXd::Zero(robot.joints);
+  if (auto f = r.find("friction")) {
+    ObjectReader fr(*f);
+    robot.viscous = per_joint(fr, "viscous", robot.joints, 0.0);
+    robot.coulomb = per_joint(fr, "coulomb", robot.joints, 0.0);
+    if (auto c = fr.find("coulomb_velocity")) robot.coulomb_velocity = positive(*c);
+    fr.finish();
+  }
+  r.finish();
+  return robot;
+}
+
+// ---- reference model ---------------------------------------------------------------------
+
+TransferFunction read_reference_object(const Node& node) {
+  ObjectReader r(node);
+  const bool rational = r.has("num") || r.has("den");
+  const bool poles = r.has("poles") || r.has("dc_gain");
+  const bool second = r.has("natural_frequency") || r.has("damping");
+  require(int(rational) + int(poles) + int(second) == 1, node.path(),
+          "must be one of {\"num\", \"den\"}, {\"poles\", \"dc_gain\"} or "
+          "{\"natural_frequency\", \"damping\"}");
+  TransferFunction tf;
+  if (rational) {
+    tf.num = r.at("num").vector();
+    tf.den = r.at("den").vector();
+  } else if (poles) {
+    // A real pole is a number; [re, im] stands for the conjugate pair re +- i im.
+    std::vector<std::complex<double>> roots_list;
+    for (const Node& p : r.at("poles").elements()) {
+      if (p.json().is_array()) {
+        const Eigen::VectorXd c = p.vector(2);
+        roots_list.emplace_back(c[0], c[1]);
+        if (c[1] != 0.0) roots_list.emplace_back(c[0], -c[1]);
+      } else {
+        roots_list.emplace_back(p.number(), 0.0);
+      }
+    }
+    require(!roots_list.empty(), r.child_path("poles"), "must list at least one pole");
+    Eigen::VectorXcd rr(static_cast<Eigen::Index>(roots_list.size()));
+    for (std::size_t i = 0; i < roots_list.size(); ++i) rr[static_cast<Eigen::Index>(i)] = roots_list[i];
+    tf.den = poly_from_roots(rr);
+    const double g = r.number("dc_gain", 1.0);
+    require(g != 0.0, r.child_path("dc_gain"), "must be non-zero");
+    tf.num = Eigen::VectorXd::Constant(1, g * tf.den[tf.den.size() - 1]);
+  } else {
+    const double wn = positive(r.at("natural_frequency"));
+    const double zeta = positive(r.at("damping"));
+    tf.den = Eigen::Vector3d(1.0, 2 * zeta * wn, wn * wn);
+    tf.num = Eigen::VectorXd::Constant(1, wn * wn);
+  }
+  r.finish();
+  return tf;
+}
+
+// ---- controller --------------------------------------------------------------------------
+
+ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int p) {
+  ProjectionSpec spec;
+  const std::string path = parent.child_path("projection");
+  auto node = parent.find("projection");
+  require(node.has_value() || robot.theta.size() == p, path,
+          "is required when the robot is given without parameters");
+  const Json empty = Json::object();
+  ObjectReader r(node ? *node : Node(empty, path));
+  const bool explicit_bounds = r.has("lower") || r.has("upper");
+  if (explicit_bounds) {
+    spec.lower = r.at("lower").vector(p);
+    spec.upper = r.at("upper").vector(p);
+  } else {
+    require(robot.theta.size() == p, r.child_path("bounds_scale"),
+            "needs the robot's theta; give \"lower\" and \"upper\" instead");
+    Eigen::VectorXd scale = Eigen::Vector2d(0.5, 1.5);
+    if (auto s = r.find("bounds_scale")) scale = s->vector(2);
+    else r.record("bounds_scale", to_json(scale));
+    spec.lower = scale[0] * robot.theta;
+    spec.upper = scale[1] * robot.theta;
+  }
+  for (Eigen::Index i = 0; i < p; ++i)
+    require(spec.lower[i] <= spec.upper[i], path,
+            "lower bound must not exceed upper bound for parameter " + std::to_string(i + 1) + " (" +
+                format_number(spec.lower[i]) + " > " + format_number(spec.upper[i]) + ")");
+  spec.delta = per_joint(r, "delta", p, 0.1, true);
+  if (node) r.finish();
+  return spec;
+}
+
+void read_observer(ObjectReader& c, int n, Eigen::VectorXd& L1, Eigen::VectorXd& L2) {
+  auto node = c.find("observer");
+  require(node.has_value(), c.child_path("observer"),
+          "is required: {\"L1\": ..., \"L2\": ...} or {\"bandwidth\": ..., \"damping\": ...}");
+  ObjectReader r(*node);
+  if (r.has("bandwidth") || r.has("damping")) {
+    // Observer error polynomial s^2 + L1 s + L2 = s^2 + 2 zeta w s + w^2.
+    const double w = positive(r.at("bandwidth"));
+    const double z = positive(r.at("damping"));
+    L1 = Eigen::VectorXd::Constant(n, 2 * z * w);
+    L2 = Eigen::VectorXd::Constant(n, w * w);
+  } else {
+    L1 = r.at("L1").vector_or_scalar(n);
+    L2 = r.at("L2").vector_or_scalar(n);
+    require_all(L1, r.child_path("L1"), true);
+    require_all(L2, r.child_path("L2"), true);
+  }
+  r.finish();
+}
+
+ControllerSpec read_controller(const Node& node, const RobotSpec& robot) {
+  ObjectReader c(node);
+  ControllerSpec spec;
+  const int n = robot.joints;
+  const int p = robot.theta.size() > 0 ? static_cast<int>(robot.theta.size()) : 0;
+  spec.type = c.string("type");
+  if (spec.type == "mrac") {
+    MracSpec& m = spec.mrac;
+    if (auto lam = c.find("lambda")) m.lambda = lam->number();
+    m.l = c.number("l", 1.0);
+    if (auto o = c.find("observer"); o || p > 0) read_observer(c, n, m.L1, m.L2);
+    if (p > 0) {
+      m.gamma = per_joint(c, "gamma", p, 0.1);
+      m.projection = read_projection(c, robot, p);
+    } else {
+      c.allow({"gamma", "projection"});
+    }
+  } else if (spec.type == "hajjir_schwartz") {
+    HajjirSchwartzSpec& h = spec.hajjir_schwartz;
+    h.G = positive(c.at("G"));
+    h.L1 = c.at("L1").vector_or_scalar(n);
+    h.L2 = c.at("L2").vector_or_scalar(n);
+    require_all(h.L1, c.child_path("L1"), true);
+    require_all(h.L2, c.child_path("L2"), true);
+    h.KP = c.at("KP").vector_or_scalar(n);
+    h.KD = c.at("KD").vector_or_scalar(n);
+    require_all(h.KP, c.child_path("KP"), true);
+    require_all(h.KD, c.child_path("KD"), true);
+    h.c0 = positive(c.at("c0"));
+    h.c1 = non_negative(c.at("c1"));
+    h.sat_e = per_joint(c, "saturation_e", n, 1.0, true);
+    h.sat_edot = per_joint(c, "saturation_edot", n, 10.0, true);
+    if (auto a = c.find("adapt")) {
+      for (const Node& e : a->elements()) {
+        const int i = e.integer();
+        require(i >= 1 && i <= p, e.path(), "must be a parameter index from 1 to " + std::to_string(p));
+        h.adapted.push_back(i - 1);
+      }
+    } else if (robot.model == "two_link_planar") {
+      h.adapted = {2, 3, 4};  // theta3..theta5: the parameters of C and g (paper, section 4)
+      c.record("adapt", Json::array({3, 4, 5}));
+    }
+    require(p > 0, c.child_path("type"), "hajjir_schwartz needs a robot model with parameters");
+    h.projection = read_projection(c, robot, p);
+  } else if (spec.type == "computed_torque") {
+    spec.computed_torque.KP = per_joint(c, "KP", n, 100.0, true);
+    spec.computed_torque.KD = per_joint(c, "KD", n, 20.0, true);
+  } else {
+    fail(c.child_path("type"), "unknown controller type \"" + spec.type +
+                                   "\" (known: \"mrac\", \"hajjir_schwartz\", \"computed_torque\")");
+  }
+  c.finish();
+  return spec;
+}
+
+// ---- scenario ----------------------------------------------------------------------------
+
+std::vector<double> std_vector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+
+SignalSpec read_signal(const Node& node, const std::string& directory) {
+  ObjectReader r(node);
+  SignalSpec s;
+  s.type = r.string("type");
+  if (s.type == "step") {
+    s.amplitude = r.number("amplitude", 1.0);
+    s.time = r.number("time", 0.0);
+  } else if (s.type == "steps") {
+    s.times = std_vector(r.at("times").vector());
+    s.values = std_vector(r.at("values").vector(static_cast<int>(s.times.size())));
+    for (std::size_t i = 1; i < s.times.size(); ++i)
+      require(s.times[i] > s.times[i - 1], r.child_path("times"), "must be strictly increasing");
+  } else if (s.type == "sine" || s.type == "square") {
+    s.amplitude = r.number("amplitude", 1.0);
+    s.frequency = positive(r.at("frequency"));
+    s.phase = r.number("phase", 0.0);
+    s.offset = r.number("offset", 0.0);
+  } else if (s.type == "sines") {
+    s.amplitudes = std_vector(r.at("amplitudes").vector());
+    const int m = static_cast<int>(s.amplitudes.size());
+    s.frequencies = std_vector(r.at("frequencies").vector(m));
+    for (std::size_t i = 0; i < s.frequencies.size(); ++i)
+      require(s.frequencies[i] > 0, r.child_path("frequencies"), "must all be > 0 [Hz]");
+    if (auto ph = r.find("phases")) s.phases = std_vector(ph->vector(m));
+    else s.phases.assign(s.amplitudes.size(), 0.0);
+    s.offset = r.number("offset", 0.0);
+  } else if (s.type == "csv") {
+    const std::string file = r.string("file");
+    const std::string column = r.string("column");
+    const std::string time_column = r.string("time_column", "t");
+    const std::filesystem::path full = std::filesystem::path(directory) / file;
+    const CsvTable table = read_csv(full.string());
+    s.times = table.column(time_column);
+    s.values = table.column(column);
+    require_strictly_increasing(table, time_column);
+  } else {
+    fail(r.child_path("type"), "unknown signal type \"" + s.type +
+                                   "\" (known: step, steps, sine, square, sines, csv)");
+  }
+  r.finish();
+  return s;
+}
+
+ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const std::string& directory) {
+  ObjectReader r(node);
+  ScenarioSpec s;
+  const int n = robot.joints;
+  s.duration = positive(r.at("duration"));
+  if (auto ref = r.find("reference")) {
+    if (ref->json().is_array()) {
+      const auto items = ref->elements();
+      require(static_cast<int>(items.size()) == n, ref->path(),
+              "must have one signal per joint (" + std::to_string(n) + "), or be one object for all");
+      for (const auto& item : items) s.reference.push_back(read_signal(item, directory));
+    } else {
+      s.reference.assign(n, read_signal(*ref, directory));
+    }
+  } else {
+    fail(r.child_path("reference"), "is required but missing");
+  }
+  s.q0 = Eigen::VectorXd::Zero(n);
+  s.qdot0 = Eigen::VectorXd::Zero(n);
+  if (auto init = r.find("initial_state")) {
+    ObjectReader ir(*init);
+    if (auto q = ir.find("q")) s.q0 = q->vector(n);
+    if (auto qd = ir.find("qdot")) s.qdot0 = qd->vector(n);
+    ir.finish();
+  }
+  const int p = static_cast<int>(robot.theta.size());
+  auto th = r.find("theta_hat0");
+  auto scale = r.find("theta_hat0_scale");
+  require(!(th && scale), r.child_path("theta_hat0"), "give theta_hat0 or theta_hat0_scale, not both");
+  if (th) s.theta_hat0 = th->vector(p);
+  else s.theta_hat0 = r.number("theta_hat0_scale", 1.0) * robot.theta;
+  if (auto integ = r.find("integrator")) {
+    ObjectReader ir(*integ);
+    s.integrator = ir.string("method", "dopri5");
+    require(s.integrator == "dopri5" || s.integrator == "rk4", ir.child_path("method"),
+            "must be \"dopri5\" (adaptive Dormand-Prince) or \"rk4\" (fixed step)");
+    if (auto x = ir.find("rtol")) s.rtol = positive(*x);
+    if (auto x = ir.find("atol")) s.atol = positive(*x);
+    if (auto x = ir.find("dt")) s.dt = positive(*x);
+    ir.allow({"rtol", "atol", "dt"});
+    ir.finish();
+  }
+  if (auto x = r.find("output_interval")) s.output_interval = positive(*x);
+  require(s.output_interval <= s.duration, r.child_path("output_interval"), "must not exceed duration");
+  if (auto x = r.find("sampling_period")) {
+    s.sampling_period = positive(*x);
+    require(s.sampling_period <= s.duration, x->path(), "must not exceed duration");
+  }
+  s.quantization = per_joint(r, "quantization", n, 0.0);
+  s.torque_limit = per_joint(r, "torque_limit", n, 0.0);
+  s.noise_std = Eigen::VectorXd::Zero(n);
+  if (auto noise = r.find("position_noise")) {
+    ObjectReader nr(*noise);
+    s.noise_std = per_joint(nr, "std", n, 0.0);
+    s.seed = static_cast<unsigned long long>(nr.at("seed").integer());
+    nr.finish();
+    require(s.sampling_period > 0 || s.noise_std.isZero(), noise->path(),
+            "needs scenario.sampling_period: noise is drawn once per controller sample");
+  }
+  if (auto pl = r.find("payload")) {
+    ObjectReader pr(*pl);
+    s.payload_time = non_negative(pr.at("time"));
+    const bool by_mass = pr.has("mass");
+    require(by_mass != pr.has("delta_theta"), pl->path(), "give exactly one of \"mass\" or \"delta_theta\"");
+    if (by_mass) {
+      const double m = non_negative(pr.at("mass"));
+      require(robot.physical.has_value(), pr.child_path("mass"),
+              "needs robot.physical (the link lengths); give delta_theta instead");
+      const auto& ph = *robot.physical;
+      // A point mass at the tip of link 2.
+      s.payload_delta_theta.resize(5);
+      s.payload_delta_theta << m * ph.l1 * ph.l1, m * ph.l2 * ph.l2, m * ph.l1 * ph.l2, m * ph.l1, m * ph.l2;
+    } else {
+      s.payload_delta_theta = pr.at("delta_theta").vector(p);
+    }
+    pr.finish();
+  }
+  if (auto x = r.find("divergence_bound")) s.divergence_bound = positive(*x);
+  if (auto x = r.find("settling_tolerance")) s.settling_tolerance = positive(*x);
+  r.finish();
+  return s;
+}
+
+}  // namespace
+
+Design parse_design(const std::string& text, const std::string& source, const std::string& directory) {
+  const Json document = config::parse_json_text(text, source);
+  Json effective = document;
+  Design d;
+  d.source = source;
+  d.directory = directory;
+  try {
+    ObjectReader top(Node(document, "", &effective));
+    d.robot = read_robot(top.at("robot"));
+    const int n = d.robot.joints;
+    if (auto rm = top.find("reference_model")) {
+      if (rm->json().is_array()) {
+        const auto items = rm->elements();
+        require(static_cast<int>(items.size()) == n, rm->path(),
+                "must have one model per joint (" + std::to_string(n) + " joints, got " +
+                    std::to_string(items.size()) + "), or be one object for all joints");
+        for (const auto& item : items) {
+          d.reference_models.push_back(read_reference_object(item));
+          d.reference_model_paths.push_back(item.path());
+        }
+      } else {
+        d.reference_models.assign(n, read_reference_object(*rm));
+        d.reference_model_paths.assign(n, rm->path());
+      }
+    }
+    if (auto c = top.find("controller")) {
+      d.has_controller = true;
+      d.controller = read_controller(*c, d.robot);
+    }
+    if (auto s = top.find("scenario")) {
+      d.has_scenario = true;
+      d.scenario = read_scenario(*s, d.robot, directory);
+    }
+    if (auto t = top.find("tune")) d.tune_json = t->json().dump();
+    if (auto i = top.find("identify")) d.identify_json = i->json().dump();
+    top.allow({"description"});
+    top.finish();
+  } catch (const InputError& e) {
+    throw InputError(source + ": " + e.where(), e.rule());
+  }
+  d.effective_json = effective.dump(2);
+  return d;
+}
+
+Design load_design(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open design file for reading");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  const std::string directory = std::filesystem::path(path).parent_path().string();
+  return parse_design(buffer.str(), path, directory.empty() ? "." : directory);
+}
+
+}  // namespace mrac

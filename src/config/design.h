@@ -1,0 +1,120 @@
+// The design file: one JSON document that describes a whole design. Every subcommand reads the
+// sections it needs; loading is strict (unknown keys, wrong types, missing or non-finite values
+// are InputErrors naming the JSON path). The schema is documented in docs/cli.md.
+// Units: SI throughout (rad, rad/s, s, N m, kg, m).
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "synth/transfer_function.h"
+
+namespace mrac {
+
+// Physical description of the two-link planar arm (paper, section 4).
+struct TwoLinkPhysical {
+  double m1 = 0, m2 = 0;    // link masses [kg]
+  double l1 = 0, l2 = 0;    // link lengths [m]
+  double lc1 = 0, lc2 = 0;  // joint-to-centre-of-mass distances [m]
+  double I1 = 0, I2 = 0;    // link inertias about their centres of mass [kg m^2]
+};
+
+struct RobotSpec {
+  std::string model;        // "two_link_planar", or "" when the section gives only "joints"
+  int joints = 0;
+  Eigen::VectorXd theta;    // true (plant) parameters; two-link: [kg m^2, kg m^2, kg m^2, kg m, kg m]
+  std::optional<TwoLinkPhysical> physical;
+  double gravity = 9.81;    // [m/s^2]
+  double q1_offset = 0;     // [rad] model angle of joint 1 = q1 + q1_offset (gravity direction)
+  Eigen::VectorXd viscous;  // plant viscous friction per joint [N m s/rad]
+  Eigen::VectorXd coulomb;  // plant Coulomb friction per joint [N m]
+  double coulomb_velocity = 0.01;  // [rad/s] smooth sign tanh(qdot / coulomb_velocity)
+};
+
+// Projection of eq. (16): theta_hat stays within [lower - delta, upper + delta].
+struct ProjectionSpec {
+  Eigen::VectorXd lower, upper;  // a_i, b_i (units of theta_i)
+  Eigen::VectorXd delta;         // per parameter, > 0
+};
+
+struct MracSpec {
+  std::optional<double> lambda;  // filter pole [1/s]
+  double l = 1.0;                // filter input gain
+  Eigen::VectorXd L1, L2;        // observer gains per joint [1/s], [1/s^2]
+  Eigen::VectorXd gamma;         // adaptation gains per parameter (diagonal Gamma)
+  ProjectionSpec projection;
+};
+
+struct HajjirSchwartzSpec {
+  double G = 10;                 // observer gain constant, eq. (10)
+  Eigen::VectorXd L1, L2;        // rows of L, per joint: Gamma L = [G L1; G^2 L2]
+  Eigen::VectorXd KP, KD;        // K = [KP KD], per joint [1/s^2], [1/s]
+  double c0 = 2, c1 = 1;         // identifier constants, eq. (15)
+  Eigen::VectorXd sat_e, sat_edot;  // saturation bounds a_i of Omega_x [rad], [rad/s]
+  std::vector<int> adapted;      // 0-based indices of adapted parameters
+  ProjectionSpec projection;
+};
+
+struct ComputedTorqueSpec {
+  Eigen::VectorXd KP, KD;        // per joint [1/s^2], [1/s]
+};
+
+struct ControllerSpec {
+  std::string type;              // "mrac", "hajjir_schwartz", "computed_torque"
+  MracSpec mrac;
+  HajjirSchwartzSpec hajjir_schwartz;
+  ComputedTorqueSpec computed_torque;
+};
+
+// A reference input r(t) for one joint [rad].
+struct SignalSpec {
+  std::string type;              // step, steps, sine, square, sines, csv
+  double amplitude = 0, time = 0, frequency = 0, phase = 0, offset = 0;  // [rad], [s], [Hz], [rad]
+  std::vector<double> times, values;                 // steps; csv samples (t [s], r [rad])
+  std::vector<double> amplitudes, frequencies, phases;  // sines
+};
+
+struct ScenarioSpec {
+  double duration = 10;                 // [s]
+  std::vector<SignalSpec> reference;    // per joint
+  Eigen::VectorXd q0, qdot0;            // initial plant state [rad], [rad/s]
+  Eigen::VectorXd theta_hat0;           // initial estimate (resolved from a scale if given so)
+  std::string integrator = "dopri5";    // "dopri5" (adaptive) or "rk4" (fixed step)
+  double rtol = 1e-6, atol = 1e-8;
+  double dt = 1e-3;                     // [s] rk4 step; dopri5 initial step
+  double output_interval = 0.01;        // [s]
+  double sampling_period = 0;           // [s] 0: continuous-time controller
+  Eigen::VectorXd quantization;         // encoder resolution per joint [rad], 0: none
+  Eigen::VectorXd noise_std;            // position noise per joint [rad], 0: none
+  unsigned long long seed = 1;
+  Eigen::VectorXd torque_limit;         // per joint [N m], 0: none
+  double payload_time = -1;             // [s] < 0: no payload change
+  Eigen::VectorXd payload_delta_theta;  // change of the plant's theta at payload_time
+  double divergence_bound = 1e3;        // |q| [rad] or |qdot| [rad/s] beyond it: diverged
+  double settling_tolerance = 0.02;     // [rad]
+};
+
+struct Design {
+  std::string source;                   // file name, for messages
+  std::string directory;                // the design file's folder, for relative paths
+  RobotSpec robot;
+  std::vector<TransferFunction> reference_models;  // per joint, as given (not normalized)
+  std::vector<std::string> reference_model_paths;  // their JSON paths, for messages
+  bool has_controller = false;
+  ControllerSpec controller;
+  bool has_scenario = false;
+  ScenarioSpec scenario;
+  std::string effective_json;           // the input with every default made explicit
+  std::string tune_json, identify_json; // raw sections, read strictly by their stages
+};
+
+// Loads a design file. Throws InputError ("<file>: <path>: <rule>") on any violation.
+Design load_design(const std::string& path);
+// Same, from text; `source` names it in messages and `directory` resolves relative paths.
+Design parse_design(const std::string& text, const std::string& source,
+                    const std::string& directory = ".");
+
+}  // namespace mrac

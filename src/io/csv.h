@@ -1,0 +1,48 @@
+// Numeric CSV tables: strict reading (one header line, then numbers only) and writing.
+// Errors name the file, the line and the column: "arm.csv:12:3: <rule>".
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace mrac {
+
+struct CsvTable {
+  std::string source;                      // file name, for messages
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> columns;  // columns[j][i]: column j, data row i
+  std::vector<std::size_t> lines;          // file line number of each data row (1-based)
+
+  std::size_t rows() const { return columns.empty() ? 0 : columns[0].size(); }
+  bool has(const std::string& name) const;
+  // The column's values; an InputError naming the file and listing the columns if absent.
+  const std::vector<double>& column(const std::string& name) const;
+  std::size_t index(const std::string& name) const;
+};
+
+// Reads a comma-separated file with a header line. Every field must be a finite number; every
+// row must have as many fields as the header; at least one data row.
+CsvTable read_csv(const std::string& path);
+CsvTable parse_csv(const std::string& text, const std::string& source);
+
+// Refuses a column that is not strictly increasing, naming the first offending line.
+void require_strictly_increasing(const CsvTable& table, const std::string& column);
+
+// Streams rows to a file (so long runs do not grow in memory); full precision.
+class CsvWriter {
+ public:
+  CsvWriter(const std::string& path, const std::vector<std::string>& header);
+  ~CsvWriter();
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+  void row(const double* values, std::size_t count);
+  void close();
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::size_t width_ = 0;
+};
+
+}  // namespace mrac

@@ -1,0 +1,30 @@
+// Atomic outputs: results are written into a temporary sibling and renamed into place at the
+// end, so a failed or interrupted run leaves the previous result or nothing, never a half.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace mrac {
+
+// Writes text to path atomically (temporary file in the same folder, then rename).
+void write_file_atomically(const std::filesystem::path& path, const std::string& text);
+
+// A folder being filled: files go into staging(); commit() replaces `target` with it.
+// Destroyed without commit(), it removes the staging folder.
+class StagedDirectory {
+ public:
+  explicit StagedDirectory(const std::filesystem::path& target);
+  ~StagedDirectory();
+  StagedDirectory(const StagedDirectory&) = delete;
+  StagedDirectory& operator=(const StagedDirectory&) = delete;
+  const std::filesystem::path& staging() const { return staging_; }
+  std::filesystem::path file(const std::string& name) const { return staging_ / name; }
+  void commit();
+
+ private:
+  std::filesystem::path target_, staging_;
+  bool committed_ = false;
+};
+
+}  // namespace mrac

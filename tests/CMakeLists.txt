@@ -1,0 +1,17 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(mrac_tests
+  test_util.cpp
+  config/design_test.cpp
+  synth/mrac_synthesis_test.cpp
+  apps/cli_test.cpp
+)
+target_link_libraries(mrac_tests PRIVATE mrac::toolkit GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(mrac_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(mrac_tests PRIVATE -Wall -Wextra)
+target_compile_definitions(mrac_tests PRIVATE
+  MRAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MRAC_BINARY="$<TARGET_FILE:mrac>")
+add_dependencies(mrac_tests mrac)
+gtest_discover_tests(mrac_tests DISCOVERY_TIMEOUT 60)

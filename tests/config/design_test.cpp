@@ -1,0 +1,128 @@
+// Strict loading of design files: each rule is broken once and the message must name the path.
+#include "config/design.h"
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "test_util.h"
+
+namespace mrac {
+namespace {
+
+const char* kMinimal = R"({
+  "robot": {"model": "two_link_planar", "physical": {"masses": [10, 5], "lengths": [1, 1]}},
+  "reference_model": {"num": [25], "den": [1, 10, 25]},
+  "controller": {"type": "mrac", "lambda": 10, "observer": {"L1": 200, "L2": 10000}}
+})";
+
+std::string refusal(const std::string& text) {
+  try {
+    parse_design(text, "d.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+void expect_refusal(const std::string& text, const std::string& fragment) {
+  const std::string message = refusal(text);
+  EXPECT_NE(message.find(fragment), std::string::npos) << "message: " << message;
+}
+
+TEST(Design, LoadsThePaperDesignWithItsTheta) {
+  const Design d = load_design(testing::source_path("data/paper/mrac.json"));
+  ASSERT_EQ(d.robot.joints, 2);
+  // theta from the physical values (paper, section 4): printed rounded to 8.33, 1.67, 2.5, 10, 2.5.
+  Eigen::VectorXd expected(5);
+  expected << 10 * 0.25 + 10.0 / 12 + 5, 5.0 / 12 + 5 * 0.25, 2.5, 10, 2.5;
+  EXPECT_TRUE(testing::matrices_near(d.robot.theta, expected, 1e-12));
+  EXPECT_NEAR(d.robot.theta[0], 8.33, 0.005);
+  EXPECT_NEAR(d.robot.theta[1], 1.67, 0.005);
+  EXPECT_EQ(d.controller.type, "mrac");
+  EXPECT_EQ(*d.controller.mrac.lambda, 10);
+  EXPECT_TRUE(testing::matrices_near(d.controller.mrac.L2, Eigen::Vector2d(1e4, 1e4), 0));
+  EXPECT_TRUE(testing::matrices_near(d.scenario.theta_hat0, 0.75 * expected, 1e-12));
+  EXPECT_TRUE(testing::matrices_near(d.controller.mrac.projection.lower, 0.5 * expected, 1e-12));
+}
+
+TEST(Design, ReferenceModelForms) {
+  auto load_rm = [](const std::string& rm) {
+    return parse_design(R"({"robot": {"joints": 2}, "reference_model": )" + rm + "}", "d.json");
+  };
+  const Design a = load_rm(R"({"poles": [-5, -5], "dc_gain": 1})");
+  EXPECT_TRUE(testing::matrices_near(a.reference_models[0].den, Eigen::Vector3d(1, 10, 25), 1e-12));
+  EXPECT_NEAR(a.reference_models[0].num[0], 25, 1e-12);
+  const Design b = load_rm(R"({"natural_frequency": 5, "damping": 1})");
+  EXPECT_TRUE(testing::matrices_near(b.reference_models[1].den, Eigen::Vector3d(1, 10, 25), 1e-12));
+  const Design c = load_rm(R"({"poles": [[-3, 4]], "dc_gain": 2})");
+  EXPECT_TRUE(testing::matrices_near(c.reference_models[0].den, Eigen::Vector3d(1, 6, 25), 1e-12));
+  EXPECT_NEAR(c.reference_models[0].num[0], 50, 1e-12);
+  const Design d = load_rm(R"([{"num": [25], "den": [1, 10, 25]}, {"num": [2, 20], "den": [1, 3, 3, 1]}])");
+  EXPECT_EQ(d.reference_models[1].den.size(), 4);
+  EXPECT_EQ(d.reference_model_paths[1], "reference_model[1]");
+}
+
+TEST(Design, RefusesUnknownKeysAndSuggestsTheNearest) {
+  std::string t = kMinimal;
+  t.replace(t.find("\"lambda\""), 8, "\"lamda\"");
+  const std::string m = refusal(t);
+  EXPECT_NE(m.find("controller.lamda: unknown key"), std::string::npos) << m;
+  EXPECT_NE(m.find("did you mean \"lambda\""), std::string::npos) << m;
+  EXPECT_NE(m.find("d.json"), std::string::npos) << m;
+  expect_refusal(R"({"robot": {"joints": 2}, "reference_modle": {}})", "did you mean \"reference_model\"");
+}
+
+TEST(Design, RefusesWrongTypesAndNonFiniteNumbers) {
+  std::string t = kMinimal;
+  t.replace(t.find("10, \"observer\""), 2, "\"NaN\"");
+  expect_refusal(t, "controller.lambda: must be a number (got string \"NaN\")");
+  expect_refusal(R"({"robot": {"joints": 2}, "reference_model": {"num": ["Infinity"], "den": [1, 1, 1]}})",
+                 "reference_model.num[0]: must be a number");
+  expect_refusal(R"({"robot": {"joints": 2}, "reference_model": {"num": [1e999], "den": [1, 1, 1]}})",
+                 "number overflow");
+  expect_refusal(R"({"robot": {"joints": "two"}})", "robot.joints: must be a number");
+  expect_refusal(R"({"robot": {"joints": 2.5}})", "robot.joints: must be a whole number");
+  expect_refusal(R"([1, 2])", "must be a JSON object");
+}
+
+TEST(Design, RefusesMissingValuesAndWrongLengths) {
+  expect_refusal(R"({"reference_model": {}})", "robot: is required but missing");
+  expect_refusal(R"({"robot": {"joints": 2}, "reference_model": [{"num": [1], "den": [1, 1, 1]}]})",
+                 "reference_model: must have one model per joint (2 joints, got 1)");
+  expect_refusal(R"({"robot": {"model": "two_link_planar", "theta": [1, 2, 3]}})",
+                 "robot.theta: must have 5 elements");
+  std::string t = kMinimal;
+  t.replace(t.find("\"L1\": 200"), 9, "\"L1\": [200]");
+  expect_refusal(t, "controller.observer.L1: must have 2 elements");
+  expect_refusal(R"({"robot": {"joints": 2}, "reference_model": {"num": [1]}})",
+                 "reference_model.den: is required but missing");
+}
+
+TEST(Design, RefusesSyntaxErrorsWithLineAndColumn) {
+  expect_refusal("{\n  \"robot\": {\"joints\": 2,}\n}", "d.json:2:");
+  expect_refusal("", "invalid JSON");
+  expect_refusal("{\"robot\": {\"joints\": 2}", "invalid JSON");
+}
+
+TEST(Design, RefusesPhysicallyMeaninglessValues) {
+  expect_refusal(R"({"robot": {"model": "two_link_planar", "physical": {"masses": [-1, 5], "lengths": [1, 1]}}})",
+                 "robot.physical.masses[0]: must be > 0");
+  expect_refusal(R"({"robot": {"model": "two_link_planar", "theta": [1, 1, 2, 1, 1]}})", "positive definite");
+  expect_refusal(R"({"robot": {"model": "scara"}})", "unknown robot model");
+  std::string t = kMinimal;
+  t.replace(t.find("\"type\": \"mrac\""), 14, "\"type\": \"pid\"");
+  expect_refusal(t, "unknown controller type");
+}
+
+TEST(Design, EffectiveDesignMakesDefaultsExplicit) {
+  const Design d = parse_design(kMinimal, "d.json");
+  EXPECT_NE(d.effective_json.find("\"l\": 1.0"), std::string::npos) << d.effective_json;
+  EXPECT_NE(d.effective_json.find("\"gravity\": 9.81"), std::string::npos);
+  EXPECT_NE(d.effective_json.find("\"theta\""), std::string::npos);
+  // Reloading the effective design gives the same design (no derived key is refused).
+  const Design again = parse_design(d.effective_json, "effective.json");
+  EXPECT_TRUE(testing::matrices_near(again.robot.theta, d.robot.theta, 0));
+}
+
+}  // namespace
+}  // namespace mrac

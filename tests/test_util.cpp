@@ -1,0 +1,41 @@
+#include "test_util.h"
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+namespace mrac::testing {
+
+std::string source_path(const std::string& relative) { return std::string(MRAC_SOURCE_DIR) + "/" + relative; }
+
+std::string temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("mrac_test_" + std::to_string(::getpid())) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+CommandResult run_mrac(const std::string& args) {
+  const std::string dir = temp_dir("cli_capture");
+  const std::string out = dir + "/out.txt", err = dir + "/err.txt";
+  const std::string cmd = std::string(MRAC_BINARY) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+  const int raw = std::system(cmd.c_str());
+  CommandResult r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read_text(out), read_text(err)};
+  return r;
+}
+
+}  // namespace mrac::testing

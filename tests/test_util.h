@@ -1,0 +1,39 @@
+// Test utilities: matrix comparison that prints both sides, paths, running the CLI.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <sstream>
+#include <string>
+
+namespace mrac::testing {
+
+// Passes when |a - b| <= tol elementwise (absolute), else prints both matrices.
+template <typename A, typename B>
+::testing::AssertionResult matrices_near(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b,
+                                         double tol) {
+  if (a.rows() != b.rows() || a.cols() != b.cols())
+    return ::testing::AssertionFailure() << "sizes differ: " << a.rows() << "x" << a.cols() << " vs "
+                                         << b.rows() << "x" << b.cols();
+  const double err = (a - b).cwiseAbs().maxCoeff();
+  if (err <= tol) return ::testing::AssertionSuccess();
+  std::ostringstream os;
+  os.precision(17);
+  os << "max |a - b| = " << err << " > " << tol << "\na =\n" << a << "\nb =\n" << b;
+  return ::testing::AssertionFailure() << os.str();
+}
+
+std::string source_path(const std::string& relative);  // inside the repository
+std::string temp_dir(const std::string& name);         // a fresh folder for one test
+
+struct CommandResult {
+  int status;
+  std::string out, err;
+};
+// Runs the mrac binary with the given arguments (a shell-quoted string).
+CommandResult run_mrac(const std::string& args);
+std::string read_text(const std::string& path);
+void write_text(const std::string& path, const std::string& text);
+
+}  // namespace mrac::testing
