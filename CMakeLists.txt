@@ -22,11 +22,15 @@ add_library(mrac_toolkit
   src/config/design.cpp
   src/io/csv.cpp
   src/io/output_dir.cpp
+  src/robot/two_link_planar.cpp
   src/synth/transfer_function.cpp
   src/synth/mrac_synthesis.cpp
   src/synth/synthesis_json.cpp
 )
 add_library(mrac::toolkit ALIAS mrac_toolkit)
+# Stages with heavy dependencies add their sources from their own folder, so that only the files
+# that use Ceres or NLopt include them.
+include(${CMAKE_CURRENT_SOURCE_DIR}/src/identify/sources.cmake OPTIONAL)
 target_include_directories(mrac_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mrac_toolkit PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json Boost::headers)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).

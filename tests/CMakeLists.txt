@@ -4,9 +4,11 @@ include(GoogleTest)
 add_executable(mrac_tests
   test_util.cpp
   config/design_test.cpp
+  robot/two_link_planar_test.cpp
   synth/mrac_synthesis_test.cpp
   apps/cli_test.cpp
 )
+include(${CMAKE_CURRENT_SOURCE_DIR}/identify/tests.cmake OPTIONAL)
 target_link_libraries(mrac_tests PRIVATE mrac::toolkit GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(mrac_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(mrac_tests PRIVATE -Wall -Wextra)

@@ -1,0 +1,56 @@
+#include <cmath>
+
+#include "common/error.h"
+#include "config/design.h"
+#include "robot/robot_model.h"
+
+namespace mrac {
+
+void TwoLinkPlanar::mass_matrix(const Eigen::VectorXd& t, const Eigen::VectorXd& q,
+                                Eigen::Ref<Eigen::MatrixXd> D) const {
+  const double c2 = std::cos(q[1]);
+  D(0, 0) = t[0] + t[1] + 2 * t[2] * c2;
+  D(0, 1) = D(1, 0) = t[1] + t[2] * c2;
+  D(1, 1) = t[1];
+}
+
+void TwoLinkPlanar::coriolis(const Eigen::VectorXd& t, const Eigen::VectorXd& q,
+                             const Eigen::VectorXd& qd, Eigen::Ref<Eigen::MatrixXd> C) const {
+  const double h = t[2] * std::sin(q[1]);
+  C(0, 0) = -h * qd[1];
+  C(0, 1) = -h * (qd[0] + qd[1]);
+  C(1, 0) = h * qd[0];
+  C(1, 1) = 0;
+}
+
+void TwoLinkPlanar::gravity(const Eigen::VectorXd& t, const Eigen::VectorXd& q,
+                            Eigen::Ref<Eigen::VectorXd> g) const {
+  const double c1 = std::cos(q[0] + offset_), c12 = std::cos(q[0] + q[1] + offset_);
+  g[0] = g0_ * (t[3] * c1 + t[4] * c12);
+  g[1] = g0_ * t[4] * c12;
+}
+
+void TwoLinkPlanar::regressor(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                              const Eigen::VectorXd& a, Eigen::Ref<Eigen::MatrixXd> Y) const {
+  const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
+  const double c1 = std::cos(q[0] + offset_), c12 = std::cos(q[0] + q[1] + offset_);
+  // Row 1: t1 a1 + t2 (a1 + a2) + t3 (c2 (2 a1 + a2) - s2 (2 q1' q2' + q2'^2)) + g (t4 c1 + t5 c12)
+  Y(0, 0) = a[0];
+  Y(0, 1) = a[0] + a[1];
+  Y(0, 2) = c2 * (2 * a[0] + a[1]) - s2 * (2 * qd[0] * qd[1] + qd[1] * qd[1]);
+  Y(0, 3) = g0_ * c1;
+  Y(0, 4) = g0_ * c12;
+  // Row 2: t2 (a1 + a2) + t3 (c2 a1 + s2 q1'^2) + g t5 c12
+  Y(1, 0) = 0;
+  Y(1, 1) = a[0] + a[1];
+  Y(1, 2) = c2 * a[0] + s2 * qd[0] * qd[0];
+  Y(1, 3) = 0;
+  Y(1, 4) = g0_ * c12;
+}
+
+std::unique_ptr<RobotModel> make_robot_model(const RobotSpec& spec) {
+  if (spec.model == "two_link_planar") return std::make_unique<TwoLinkPlanar>(spec.gravity, spec.q1_offset);
+  fail("robot.model", "a robot model is required here (known: \"two_link_planar\")");
+}
+
+}  // namespace mrac

@@ -1,0 +1,108 @@
+// Oracles for the two-link arm: the regressor identity Y theta = D a + C q' + g, the
+// skew-symmetry of D' - 2C (D' by central finite differences along q'), D against the closed
+// form built from the physical parameters, and the gravity offset.
+#include "robot/robot_model.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <random>
+
+#include "test_util.h"
+
+namespace mrac {
+namespace {
+
+// Exact identities in floating point up to rounding of O(10) operations on O(10) numbers.
+constexpr double kRounding = 1e-12;
+// Central difference with h = 1e-6: truncation ~h^2 |D'''| ~ 1e-11, rounding ~eps |D| / h ~ 1e-9.
+constexpr double kFiniteDifference = 1e-7;
+
+Eigen::VectorXd random_vector(std::mt19937& rng, int n, double scale) {
+  std::uniform_real_distribution<double> u(-scale, scale);
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v[i] = u(rng);
+  return v;
+}
+
+Eigen::VectorXd paper_theta() {
+  Eigen::VectorXd t(5);
+  t << 8.33, 1.67, 2.5, 10, 2.5;
+  return t;
+}
+
+TEST(TwoLinkPlanar, RegressorTimesThetaIsTheEquationOfMotion) {
+  std::mt19937 rng(1);
+  TwoLinkPlanar model(9.81, 0.3);
+  Eigen::MatrixXd D(2, 2), C(2, 2), Y(2, 5);
+  Eigen::VectorXd g(2);
+  for (int trial = 0; trial < 500; ++trial) {
+    const Eigen::VectorXd theta = random_vector(rng, 5, 10.0);
+    const Eigen::VectorXd q = random_vector(rng, 2, 4.0), qd = random_vector(rng, 2, 5.0),
+                          a = random_vector(rng, 2, 20.0);
+    model.mass_matrix(theta, q, D);
+    model.coriolis(theta, q, qd, C);
+    model.gravity(theta, q, g);
+    model.regressor(q, qd, a, Y);
+    ASSERT_TRUE(testing::matrices_near(Y * theta, D * a + C * qd + g, kRounding * 1e3));
+  }
+}
+
+TEST(TwoLinkPlanar, DdotMinusTwoCIsSkewSymmetric) {
+  std::mt19937 rng(2);
+  TwoLinkPlanar model;
+  const Eigen::VectorXd theta = paper_theta();
+  Eigen::MatrixXd Dp(2, 2), Dm(2, 2), C(2, 2);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::VectorXd q = random_vector(rng, 2, 4.0), qd = random_vector(rng, 2, 5.0);
+    const double h = 1e-6;
+    model.mass_matrix(theta, q + h * qd, Dp);
+    model.mass_matrix(theta, q - h * qd, Dm);
+    const Eigen::MatrixXd Ddot = (Dp - Dm) / (2 * h);
+    model.coriolis(theta, q, qd, C);
+    const Eigen::MatrixXd N = Ddot - 2 * C;
+    ASSERT_TRUE(testing::matrices_near(N, Eigen::MatrixXd(-N.transpose()), kFiniteDifference * 10));
+  }
+}
+
+TEST(TwoLinkPlanar, MassMatrixMatchesTheClosedFormOfThePhysicalArm) {
+  // The paper's arm: m = (10, 5), l = (1, 1), lc = l/2, I = m l^2 / 12.
+  const double m1 = 10, m2 = 5, l1 = 1, lc1 = 0.5, lc2 = 0.5, I1 = 10.0 / 12, I2 = 5.0 / 12;
+  Eigen::VectorXd theta(5);
+  theta << m1 * lc1 * lc1 + I1 + m2 * l1 * l1, I2 + m2 * lc2 * lc2, m2 * l1 * lc2, m1 * lc1 + m2 * l1, m2 * lc2;
+  TwoLinkPlanar model;
+  Eigen::MatrixXd D(2, 2);
+  for (double q2 : {0.0, 0.7, -2.0, 3.1}) {
+    model.mass_matrix(theta, Eigen::Vector2d(0.4, q2), D);
+    // Textbook two-link inertia matrix (e.g. Spong, Hutchinson and Vidyasagar, ch. 7).
+    const double c = std::cos(q2);
+    Eigen::Matrix2d expected;
+    expected << m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2 * l1 * lc2 * c) + I1 + I2,
+        m2 * (lc2 * lc2 + l1 * lc2 * c) + I2, m2 * (lc2 * lc2 + l1 * lc2 * c) + I2, m2 * lc2 * lc2 + I2;
+    EXPECT_TRUE(testing::matrices_near(D, expected, kRounding * 10));
+    EXPECT_GT(D.determinant(), 0);
+  }
+}
+
+TEST(TwoLinkPlanar, GravityOffsetTurnsTheZero) {
+  // With q1_offset = -pi/2 the arm hangs down at q = 0: no gravity torque there.
+  TwoLinkPlanar hanging(9.81, -M_PI / 2), horizontal(9.81, 0.0);
+  Eigen::VectorXd g(2);
+  hanging.gravity(paper_theta(), Eigen::Vector2d(0, 0), g);
+  EXPECT_TRUE(testing::matrices_near(g, Eigen::Vector2d(0, 0), kRounding * 100));
+  horizontal.gravity(paper_theta(), Eigen::Vector2d(0, 0), g);
+  EXPECT_TRUE(testing::matrices_near(g, Eigen::Vector2d(9.81 * 12.5, 9.81 * 2.5), kRounding * 100));
+}
+
+TEST(TwoLinkPlanar, InertiaOnlyParametersHaveZeroColumnsWithoutAcceleration) {
+  std::mt19937 rng(5);
+  TwoLinkPlanar model;
+  Eigen::MatrixXd Y(2, 5);
+  for (int trial = 0; trial < 20; ++trial) {
+    model.regressor(random_vector(rng, 2, 3), random_vector(rng, 2, 3), Eigen::Vector2d::Zero(), Y);
+    for (int j : model.inertia_only_parameters()) EXPECT_EQ(Y.col(j).norm(), 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace mrac
