@@ -23,6 +23,12 @@ add_library(mrac_toolkit
   src/io/csv.cpp
   src/io/output_dir.cpp
   src/robot/two_link_planar.cpp
+  src/control/mrac_controller.cpp
+  src/control/baseline_controllers.cpp
+  src/sim/reference_signal.cpp
+  src/sim/simulator.cpp
+  src/sim/simulation_outputs.cpp
+  src/io/plot.cpp
   src/synth/transfer_function.cpp
   src/synth/mrac_synthesis.cpp
   src/synth/synthesis_json.cpp

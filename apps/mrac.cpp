@@ -6,6 +6,7 @@
 #include "common/error.h"
 #include "config/design.h"
 #include "io/output_dir.h"
+#include "sim/simulation_outputs.h"
 #include "synth/mrac_synthesis.h"
 #include "synth/synthesis_json.h"
 
@@ -38,6 +39,22 @@ int run_synth(const std::string& design_path, const std::string& out) {
   return 0;
 }
 
+int run_simulate(const std::string& design_path, const std::string& out) {
+  const mrac::Design design = mrac::load_design(design_path);
+  mrac::StagedDirectory dir(out);
+  const mrac::SimulationResult r = mrac::simulate_into(design, dir.staging());
+  dir.commit();
+  for (std::size_t i = 0; i < r.joints.size(); ++i)
+    std::cerr << "joint " << i + 1 << ": max |e| = " << r.joints[i].max_abs_error << " rad, rms = " << r.joints[i].rms_error
+              << " rad\n";
+  if (r.diverged) {
+    std::cerr << "mrac: simulation diverged at t = " << r.diverged_at << " s: " << r.divergence_reason
+              << " (results up to then in " << out << ")\n";
+    return 3;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -53,6 +70,15 @@ int main(int argc, char** argv) {
       "Prints {\"joints\": [{lambda, d0, d1, d2, k, l, W, W_eta, W_phi, poles, ...}], "
       "\"max_matching_error\"}.\nExit status 2 on a bad design (the message names the field).");
 
+  std::string sim_design, sim_out;
+  auto* simulate = app.add_subcommand("simulate", "Simulate the closed loop of a design's scenario");
+  simulate->add_option("design", sim_design, "Design file (JSON) with robot, reference_model, controller, scenario")
+      ->required();
+  simulate->add_option("--out", sim_out, "Output folder (replaced atomically at the end)")->required();
+  simulate->footer(
+      "Writes log.csv, metrics.json, config.json (effective design), tracking_error.{png,svg}, "
+      "theta_hat.{png,svg}.\nExit status 3 when the simulation diverged (reported in metrics.json).");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -61,6 +87,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*synth) return run_synth(design_path, out);
+    if (*simulate) return run_simulate(sim_design, sim_out);
   } catch (const mrac::InputError& e) {
     std::cerr << "mrac: error: " << e.what() << "\n";
     return 2;

@@ -1,0 +1,43 @@
+// The controllers of the paper behind one interface. A controller object holds its constant
+// configuration and its own scratch space: one object per simulation run, so runs are
+// independent and can proceed in parallel. evaluate() does not allocate.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "config/design.h"
+#include "robot/robot_model.h"
+
+namespace mrac {
+
+// What a controller may use at time t.
+struct ControlInput {
+  double t = 0;
+  Eigen::VectorXd q;         // measured joint positions [rad] (sampled/noisy/quantized if so set)
+  Eigen::VectorXd qdot;      // true joint velocities [rad/s]: only computed_torque may use them
+  Eigen::VectorXd r;         // reference input [rad]
+  Eigen::VectorXd qd, qd_dot, qd_ddot;  // reference model output q_d and its derivatives
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual std::string name() const = 0;
+  virtual int num_states() const = 0;
+  virtual void initial_state(double* x) const = 0;
+  // Torque u [N m] and the controller's state derivative dx at state x.
+  virtual void evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) = 0;
+  // Current parameter estimate (the true theta for computed torque).
+  virtual Eigen::VectorXd theta_hat(const double* x) const = 0;
+  // Velocity the controller uses [rad/s] (observer estimate, or the true velocity).
+  virtual void velocity_estimate(const ControlInput& in, const double* x, Eigen::VectorXd& out) const = 0;
+};
+
+// Builds the controller a design describes, for the robot model and its true theta.
+// Synthesizes the MRAC gains. Throws InputError on an invalid design.
+std::unique_ptr<Controller> make_controller(const Design& design, const RobotModel& model);
+
+}  // namespace mrac

@@ -1,0 +1,96 @@
+// The MRAC of Schwartz, section 3: virtual control (18), filters (19), observer (31), torque
+// (24)-(25) from the regressor at (q, qhat_dot, v), virtual error (34), zeta = W_phi[Y^T] (38)
+// and the adaptation law theta_hat' = Proj(-Gamma zeta e_v) (37 with gain and sign fixed; see
+// docs/theory.md, "Adaptation law").
+#include "control/mrac_controller.h"
+
+#include "control/projection.h"
+
+namespace mrac {
+
+MracController::MracController(const RobotModel& model, const MracSpec& spec, const SynthesisResult& gains,
+                               const Eigen::VectorXd& theta_hat0)
+    : model_(model), spec_(spec), gains_(gains), theta_hat0_(theta_hat0) {
+  n_ = model.dof();
+  p_ = model.num_parameters();
+  m_ = static_cast<int>(gains.joints[0].W_phi.den.size()) - 1;
+  for (const auto& g : gains.joints) {
+    // W_phi realized in controllable canonical form: den monic, numerator padded to order m.
+    Eigen::VectorXd den = g.W_phi.den / g.W_phi.den[0];
+    Eigen::VectorXd num = Eigen::VectorXd::Zero(m_);
+    num.tail(g.W_phi.num.size()) = g.W_phi.num / g.W_phi.den[0];
+    phi_den_.push_back(den.tail(m_).reverse());  // a0, a1, ..., a_{m-1}
+    phi_num_.push_back(num.reverse());           // b0, b1, ..., b_{m-1}
+  }
+  q_.resize(n_);
+  qhat_dot_.resize(n_);
+  v_.resize(n_);
+  ev_.resize(n_);
+  theta_.resize(p_);
+  Y_.resize(n_, p_);
+  zeta_ev_.resize(p_);
+}
+
+int MracController::num_states() const { return 4 * n_ + n_ * p_ * m_ + p_; }
+
+void MracController::initial_state(double* x) const {
+  Eigen::Map<Eigen::VectorXd> all(x, num_states());
+  all.setZero();  // filters, observer and zeta at rest (docs/theory.md, "Initial states")
+  all.tail(p_) = theta_hat0_;
+}
+
+Eigen::VectorXd MracController::theta_hat(const double* x) const {
+  return Eigen::Map<const Eigen::VectorXd>(x + num_states() - p_, p_);
+}
+
+void MracController::velocity_estimate(const ControlInput&, const double* x, Eigen::VectorXd& out) const {
+  out = Eigen::Map<const Eigen::VectorXd>(x + 3 * n_, n_);
+}
+
+void MracController::evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) {
+  const double* w1 = x;
+  const double* w2 = x + n_;
+  const double* qhat = x + 2 * n_;
+  const double* qhat_dot = x + 3 * n_;
+  const double* z = x + 4 * n_;
+  const double* th = x + 4 * n_ + n_ * p_ * m_;
+  double* dz = dx + 4 * n_;
+  double* dth = dx + 4 * n_ + n_ * p_ * m_;
+  const Eigen::VectorXd& q = in.q;
+  for (int i = 0; i < n_; ++i) {
+    const JointGains& g = gains_.joints[static_cast<std::size_t>(i)];
+    v_[i] = g.d0 * q[i] + g.d1 * w1[i] + g.d2 * w2[i] + g.k * in.r[i];     // eq. (18)
+    dx[i] = -g.lambda * w1[i] + g.l * v_[i];                                 // eq. (19a)
+    dx[n_ + i] = -g.lambda * w2[i] + g.l * q[i];                             // eq. (19b)
+    const double innovation = q[i] - qhat[i];                               // eq. (31)
+    dx[2 * n_ + i] = qhat_dot[i] + spec_.L1[i] * innovation;
+    dx[3 * n_ + i] = spec_.L2[i] * innovation + v_[i];
+    qhat_dot_[i] = qhat_dot[i];
+    ev_[i] = v_[i] - in.qd_ddot[i];                                          // eq. (34)
+  }
+  for (int j = 0; j < p_; ++j) theta_[j] = th[j];
+  model_.regressor(q, qhat_dot_, v_, Y_);
+  u.noalias() = Y_ * theta_;                                                 // eqs. (24)-(25)
+  // zeta = W_phi[Y^T] (38): one filter per (joint i, parameter j) with input Y(i, j).
+  zeta_ev_.setZero();
+  for (int i = 0; i < n_; ++i) {
+    const Eigen::VectorXd& a = phi_den_[static_cast<std::size_t>(i)];
+    const Eigen::VectorXd& b = phi_num_[static_cast<std::size_t>(i)];
+    for (int j = 0; j < p_; ++j) {
+      const int base = (i * p_ + j) * m_;
+      double feedback = 0, output = 0;
+      for (int k = 0; k < m_; ++k) {
+        feedback += a[k] * z[base + k];
+        output += b[k] * z[base + k];
+      }
+      for (int k = 0; k + 1 < m_; ++k) dz[base + k] = z[base + k + 1];
+      dz[base + m_ - 1] = Y_(i, j) - feedback;
+      zeta_ev_[j] += output * ev_[i];
+    }
+  }
+  const ProjectionSpec& pr = spec_.projection;
+  for (int j = 0; j < p_; ++j)
+    dth[j] = project(th[j], -spec_.gamma[j] * zeta_ev_[j], pr.lower[j], pr.upper[j], pr.delta[j]);
+}
+
+}  // namespace mrac

@@ -1,0 +1,33 @@
+// The paper's MRAC (section 3). State: w1, w2 (n each), observer qhat, qhat_dot (n each),
+// zeta filter states (n p m, m = order of W_phi), theta_hat (p).
+#pragma once
+
+#include "control/controller.h"
+#include "synth/mrac_synthesis.h"
+
+namespace mrac {
+
+class MracController final : public Controller {
+ public:
+  MracController(const RobotModel& model, const MracSpec& spec, const SynthesisResult& gains,
+                 const Eigen::VectorXd& theta_hat0);
+  std::string name() const override { return "mrac"; }
+  int num_states() const override;
+  void initial_state(double* x) const override;
+  void evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) override;
+  Eigen::VectorXd theta_hat(const double* x) const override;
+  void velocity_estimate(const ControlInput& in, const double* x, Eigen::VectorXd& out) const override;
+
+ private:
+  const RobotModel& model_;
+  MracSpec spec_;
+  SynthesisResult gains_;
+  Eigen::VectorXd theta_hat0_;
+  int n_ = 0, p_ = 0, m_ = 0;
+  std::vector<Eigen::VectorXd> phi_den_, phi_num_;  // ascending: a0..a_{m-1}, b0..b_{m-1}
+  // Scratch, sized once.
+  Eigen::VectorXd q_, qhat_dot_, v_, ev_, theta_, zeta_ev_;
+  Eigen::MatrixXd Y_;
+};
+
+}  // namespace mrac

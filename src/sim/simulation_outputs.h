@@ -1,0 +1,19 @@
+// The files of a simulation run: log.csv (streamed), metrics.json, config.json (the effective
+// design), and plots of tracking errors and parameter estimates (PNG + SVG via gnuplot).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "config/design.h"
+#include "sim/simulator.h"
+
+namespace mrac {
+
+std::string metrics_to_json(const Design& design, const SimulationResult& result);
+
+// Runs the design into `dir` (an existing folder, typically a StagedDirectory's staging folder).
+// Plots are skipped, with a note on stderr, when gnuplot is missing.
+SimulationResult simulate_into(const Design& design, const std::filesystem::path& dir);
+
+}  // namespace mrac

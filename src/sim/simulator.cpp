@@ -1,0 +1,394 @@
+#include "sim/simulator.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <boost/numeric/odeint.hpp>
+#include <cmath>
+#include <random>
+
+#include "common/error.h"
+#include "control/controller.h"
+#include "robot/robot_model.h"
+#include "sim/reference_signal.h"
+#include "synth/mrac_synthesis.h"
+
+namespace mrac {
+
+namespace {
+
+namespace odeint = boost::numeric::odeint;
+using State = std::vector<double>;
+
+struct Diverged {
+  double t;
+  std::string reason;
+};
+
+// W_m(s) of one joint in controllable canonical form, with output rows for q_d, q_d', q_d''.
+struct ReferenceModel {
+  int order = 0;
+  Eigen::VectorXd a;                 // ascending denominator coefficients a0..a_{m-1} (monic)
+  Eigen::RowVectorXd c0, c1, c2;     // C, C A, C A^2
+  double c2b = 0;                    // C A B (q_d'' feeds through from r)
+};
+
+ReferenceModel realize(const TransferFunction& W_m_raw, const std::string& where) {
+  const TransferFunction W = normalize_reference_model(W_m_raw, where);
+  ReferenceModel rm;
+  const int m = W.order();
+  rm.order = m;
+  rm.a = W.den.tail(m).reverse();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, m);
+  A.topRightCorner(m - 1, m - 1).setIdentity();
+  A.row(m - 1) = -rm.a.transpose();
+  Eigen::VectorXd B = Eigen::VectorXd::Zero(m);
+  B[m - 1] = 1;
+  rm.c0 = Eigen::RowVectorXd::Zero(m);
+  rm.c0.head(W.num.size()) = W.num.reverse().transpose();
+  rm.c1 = rm.c0 * A;
+  rm.c2 = rm.c1 * A;
+  rm.c2b = rm.c1 * B;
+  return rm;
+}
+
+double quantize(double x, double step) { return step > 0 ? step * std::round(x / step) : x; }
+
+// Everything one run needs; the model and specs are constant, the rest is scratch.
+class ClosedLoop {
+ public:
+  explicit ClosedLoop(const Design& d)
+      : d_(d), s_(d.scenario), model_(make_robot_model(d.robot)), controller_(make_controller(d, *model_)) {
+    n_ = model_->dof();
+    for (int i = 0; i < n_; ++i) {
+      refs_.push_back(realize(d.reference_models.at(static_cast<std::size_t>(i)),
+                              d.source + ": " + d.reference_model_paths.at(static_cast<std::size_t>(i))));
+      ref_offset_.push_back(ref_states_);
+      ref_states_ += refs_.back().order;
+    }
+    ctrl_offset_ = 2 * n_ + ref_states_;
+    dim_ = ctrl_offset_ + controller_->num_states();
+    for (auto* v : {&in_.q, &in_.qdot, &in_.r, &in_.qd, &in_.qd_dot, &in_.qd_ddot, &u_, &u_applied_, &u_held_,
+                    &y_held_, &q_, &qdot_, &rhs_, &g_, &vel_})
+      v->setZero(n_);
+    D_.setZero(n_, n_);
+    C_.setZero(n_, n_);
+    ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(n_);
+    theta_plant_ = d.robot.theta;
+    rng_.seed(s_.seed);
+  }
+
+  int dim() const { return dim_; }
+  int dof() const { return n_; }
+  Controller& controller() { return *controller_; }
+  long rhs_count() const { return rhs_count_; }
+  const Eigen::VectorXd& applied_torque() const { return u_applied_; }
+
+  State initial_state() const {
+    State x(static_cast<std::size_t>(dim_), 0.0);
+    for (int i = 0; i < n_; ++i) {
+      x[static_cast<std::size_t>(i)] = s_.q0[i];
+      x[static_cast<std::size_t>(n_ + i)] = s_.qdot0[i];
+    }
+    controller_->initial_state(x.data() + ctrl_offset_);
+    return x;
+  }
+
+  // Called before integrating [t0, t1]: the signals' left limit at t1 is used at t1 itself, so
+  // a jump at t1 belongs to the next segment; plant parameters and sampled values are frozen.
+  void begin_segment(const State& x, double t0, double t1) {
+    segment_end_ = std::nextafter(t1, t0);
+    if (s_.payload_time >= 0 && t0 >= s_.payload_time && !payload_applied_) {
+      theta_plant_ = d_.robot.theta + s_.payload_delta_theta;
+      payload_applied_ = true;
+    }
+    if (s_.sampling_period > 0 && is_sample_time(t0)) sample(x, t0);
+  }
+
+  void operator()(const State& x, State& dx, double t) {
+    if (++rhs_count_ > rhs_budget_) throw Diverged{t, "integration stalled (step size collapsed): stiff or diverging"};
+    evaluate(x.data(), dx.data(), t);
+    for (double v : dx)
+      if (!std::isfinite(v)) throw Diverged{t, "non-finite state derivative"};
+  }
+
+  // Fills in_ and the torques at (x, t); writes dx when given.
+  void evaluate(const double* x, double* dx, double t) {
+    for (int i = 0; i < n_; ++i) {
+      q_[i] = x[i];
+      qdot_[i] = x[n_ + i];
+    }
+    reference_outputs(x, t);
+    in_.t = t;
+    in_.qdot = qdot_;
+    if (s_.sampling_period > 0) {
+      in_.q = y_held_;
+    } else {
+      for (int i = 0; i < n_; ++i) in_.q[i] = quantize(q_[i], s_.quantization[i]);
+    }
+    double* dctrl = dx ? dx + ctrl_offset_ : scratch_dx();
+    controller_->evaluate(in_, x + ctrl_offset_, dctrl, u_);
+    u_applied_ = s_.sampling_period > 0 ? u_held_ : u_;
+    saturate(u_applied_);
+    if (!dx) return;
+    // Plant: D q'' = u - C q' - g - friction
+    model_->mass_matrix(theta_plant_, q_, D_);
+    model_->coriolis(theta_plant_, q_, qdot_, C_);
+    model_->gravity(theta_plant_, q_, g_);
+    rhs_.noalias() = u_applied_ - C_ * qdot_;
+    rhs_ -= g_;
+    for (int i = 0; i < n_; ++i)
+      rhs_[i] -= d_.robot.viscous[i] * qdot_[i] + d_.robot.coulomb[i] * std::tanh(qdot_[i] / d_.robot.coulomb_velocity);
+    ldlt_.compute(D_);
+    vel_ = ldlt_.solve(rhs_);
+    for (int i = 0; i < n_; ++i) {
+      dx[i] = qdot_[i];
+      dx[n_ + i] = vel_[i];
+    }
+    reference_derivatives(x, dx);
+  }
+
+  const ControlInput& input() const { return in_; }
+  void set_budget(long budget) { rhs_budget_ = budget; }
+
+ private:
+  bool is_sample_time(double t) const {
+    const double k = std::round(t / s_.sampling_period);
+    return std::abs(t - k * s_.sampling_period) <= 1e-9 * std::max(1.0, t);
+  }
+
+  void sample(const State& x, double t) {
+    for (int i = 0; i < n_; ++i) {
+      double y = x[static_cast<std::size_t>(i)];
+      if (s_.noise_std[i] > 0) y += std::normal_distribution<double>(0.0, s_.noise_std[i])(rng_);
+      y_held_[i] = quantize(y, s_.quantization[i]);
+    }
+    // Torque computed from the new sample, held until the next one (zero-order hold).
+    const double saved_end = segment_end_;
+    segment_end_ = t;
+    reference_outputs(x.data(), t);
+    in_.t = t;
+    in_.q = y_held_;
+    for (int i = 0; i < n_; ++i) in_.qdot[i] = x[static_cast<std::size_t>(n_ + i)];
+    controller_->evaluate(in_, x.data() + ctrl_offset_, scratch_dx(), u_held_);
+    segment_end_ = saved_end;
+  }
+
+  double* scratch_dx() {
+    scratch_.resize(static_cast<std::size_t>(controller_->num_states()) + 1);
+    return scratch_.data();
+  }
+
+  void reference_outputs(const double* x, double t) {
+    const double te = std::min(t, segment_end_);
+    for (int i = 0; i < n_; ++i) {
+      const ReferenceModel& rm = refs_[static_cast<std::size_t>(i)];
+      const Eigen::Map<const Eigen::VectorXd> z(x + 2 * n_ + ref_offset_[static_cast<std::size_t>(i)], rm.order);
+      in_.r[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], te);
+      in_.qd[i] = rm.c0.dot(z);
+      in_.qd_dot[i] = rm.c1.dot(z);
+      in_.qd_ddot[i] = rm.c2.dot(z) + rm.c2b * in_.r[i];
+    }
+  }
+
+  void reference_derivatives(const double* x, double* dx) const {
+    for (int i = 0; i < n_; ++i) {
+      const ReferenceModel& rm = refs_[static_cast<std::size_t>(i)];
+      const int base = 2 * n_ + ref_offset_[static_cast<std::size_t>(i)];
+      double feedback = 0;
+      for (int k = 0; k < rm.order; ++k) feedback += rm.a[k] * x[base + k];
+      for (int k = 0; k + 1 < rm.order; ++k) dx[base + k] = x[base + k + 1];
+      dx[base + rm.order - 1] = in_.r[i] - feedback;
+    }
+  }
+
+  void saturate(Eigen::VectorXd& u) const {
+    for (int i = 0; i < n_; ++i)
+      if (s_.torque_limit[i] > 0) u[i] = std::clamp(u[i], -s_.torque_limit[i], s_.torque_limit[i]);
+  }
+
+  const Design& d_;
+  const ScenarioSpec& s_;
+  std::unique_ptr<RobotModel> model_;
+  std::unique_ptr<Controller> controller_;
+  int n_ = 0, ref_states_ = 0, ctrl_offset_ = 0, dim_ = 0;
+  std::vector<ReferenceModel> refs_;
+  std::vector<int> ref_offset_;
+  ControlInput in_;
+  Eigen::VectorXd u_, u_applied_, u_held_, y_held_, q_, qdot_, rhs_, g_, vel_, theta_plant_;
+  Eigen::MatrixXd D_, C_;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt_;
+  std::vector<double> scratch_;
+  std::mt19937_64 rng_;
+  double segment_end_ = 0;
+  bool payload_applied_ = false;
+  long rhs_count_ = 0, rhs_budget_ = 0;
+};
+
+std::vector<double> segment_boundaries(const ScenarioSpec& s) {
+  std::vector<double> b{0.0, s.duration};
+  for (const auto& sig : s.reference)
+    for (double t : signal_breakpoints(sig, s.duration)) b.push_back(t);
+  if (s.payload_time > 0 && s.payload_time < s.duration) b.push_back(s.payload_time);
+  if (s.sampling_period > 0)
+    for (long k = 1; k * s.sampling_period < s.duration; ++k) b.push_back(static_cast<double>(k) * s.sampling_period);
+  std::sort(b.begin(), b.end());
+  // Merge boundaries closer than a nanosecond-scale tolerance (e.g. a step on a sample time).
+  std::vector<double> out;
+  for (double t : b)
+    if (out.empty() || t - out.back() > 1e-9 * std::max(1.0, t)) out.push_back(t);
+  out.back() = s.duration;
+  return out;
+}
+
+// Online metrics at output samples.
+class MetricsAccumulator {
+ public:
+  MetricsAccumulator(int n, const ScenarioSpec& s) : s_(s), m_(static_cast<std::size_t>(n)), prev_u_(n) {}
+  void add(double t, const Eigen::VectorXd& e, const Eigen::VectorXd& u) {
+    ++count_;
+    for (std::size_t i = 0; i < m_.size(); ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      JointMetrics& j = m_[i];
+      j.max_abs_error = std::max(j.max_abs_error, std::abs(e[k]));
+      j.rms_error += e[k] * e[k];
+      if (std::abs(e[k]) > s_.settling_tolerance) j.settling_time = t;
+      j.final_error = e[k];
+      j.max_abs_torque = std::max(j.max_abs_torque, std::abs(u[k]));
+      j.rms_torque += u[k] * u[k];
+      if (count_ > 1) {
+        const double rate = (u[k] - prev_u_[k]) / (t - prev_t_);
+        j.rms_torque_rate += rate * rate;
+      }
+      if (s_.torque_limit[k] > 0 && std::abs(u[k]) >= s_.torque_limit[k] * (1 - 1e-12)) j.saturated_fraction += 1;
+    }
+    prev_u_ = u;
+    prev_t_ = t;
+  }
+  std::vector<JointMetrics> finish() const {
+    std::vector<JointMetrics> out = m_;
+    const double c = std::max<double>(1.0, static_cast<double>(count_));
+    for (auto& j : out) {
+      j.rms_error = std::sqrt(j.rms_error / c);
+      j.rms_torque = std::sqrt(j.rms_torque / c);
+      j.rms_torque_rate = std::sqrt(j.rms_torque_rate / std::max(1.0, c - 1));
+      j.saturated_fraction /= c;
+    }
+    return out;
+  }
+  std::size_t count() const { return count_; }
+
+ private:
+  const ScenarioSpec& s_;
+  std::vector<JointMetrics> m_;
+  Eigen::VectorXd prev_u_;
+  double prev_t_ = 0;
+  std::size_t count_ = 0;
+};
+
+}  // namespace
+
+std::vector<std::string> log_columns(const Design& d) {
+  std::vector<std::string> c{"t"};
+  const int n = d.robot.joints;
+  for (const char* name : {"r", "q", "qdot", "q_ref", "e", "u", "qhat_dot"})
+    for (int i = 1; i <= n; ++i) c.push_back(name + std::to_string(i));
+  for (Eigen::Index j = 1; j <= d.robot.theta.size(); ++j) c.push_back("theta_hat" + std::to_string(j));
+  return c;
+}
+
+SimulationResult simulate(const Design& design, const LogSink& sink) {
+  if (!design.has_scenario) fail(design.source + ": scenario", "is required for simulation but missing");
+  if (design.reference_models.empty()) fail(design.source + ": reference_model", "is required for simulation but missing");
+  const ScenarioSpec& s = design.scenario;
+  ClosedLoop loop(design);
+  const int n = loop.dof();
+  SimulationResult result;
+  result.controller = loop.controller().name();
+  State x = loop.initial_state();
+  const std::vector<double> bounds = segment_boundaries(s);
+  loop.set_budget(static_cast<long>(2e5 * s.duration) + 64 * static_cast<long>(bounds.size()) + 100000);
+  const auto n_out = static_cast<long>(std::floor(s.duration / s.output_interval + 1e-9));
+  MetricsAccumulator metrics(n, s);
+  std::vector<double> row(log_columns(design).size());
+  Eigen::VectorXd e(n), vel(n);
+  long next_out = 0;  // index of the next output time k * output_interval
+  const Controller& ctrl = loop.controller();
+
+  auto record = [&](const State& xs, double t) {
+    for (int i = 0; i < n; ++i)
+      if (std::abs(xs[static_cast<std::size_t>(i)]) > s.divergence_bound ||
+          std::abs(xs[static_cast<std::size_t>(n + i)]) > s.divergence_bound)
+        throw Diverged{t, "|q| or |qdot| beyond scenario.divergence_bound"};
+    loop.evaluate(xs.data(), nullptr, t);
+    const ControlInput& in = loop.input();
+    const Eigen::VectorXd& u = loop.applied_torque();
+    ctrl.velocity_estimate(in, xs.data() + (xs.size() - static_cast<std::size_t>(ctrl.num_states())), vel);
+    std::size_t c = 0;
+    row[c++] = t;
+    for (int i = 0; i < n; ++i) row[c++] = in.r[i];
+    for (int i = 0; i < n; ++i) row[c++] = xs[static_cast<std::size_t>(i)];
+    for (int i = 0; i < n; ++i) row[c++] = xs[static_cast<std::size_t>(n + i)];
+    for (int i = 0; i < n; ++i) row[c++] = in.qd[i];
+    for (int i = 0; i < n; ++i) row[c++] = e[i] = xs[static_cast<std::size_t>(i)] - in.qd[i];
+    for (int i = 0; i < n; ++i) row[c++] = u[i];
+    for (int i = 0; i < n; ++i) row[c++] = vel[i];
+    const Eigen::VectorXd th = ctrl.theta_hat(xs.data() + (xs.size() - static_cast<std::size_t>(ctrl.num_states())));
+    for (Eigen::Index j = 0; j < th.size(); ++j) row[c++] = th[j];
+    metrics.add(t, e, u);
+    if (sink) sink(row);
+    result.final_theta_hat = th;
+    result.end_time = t;
+  };
+
+  try {
+    double dt = s.dt;
+    for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
+      const double t0 = bounds[k], t1 = bounds[k + 1];
+      // Times for this segment: its ends plus the output times inside; flags mark outputs.
+      std::vector<double> times{t0};
+      std::vector<bool> is_output{false};
+      while (next_out <= n_out) {
+        const double t_out = static_cast<double>(next_out) * s.output_interval;
+        if (t_out > t1 + 1e-9 * std::max(1.0, t1)) break;
+        if (t_out < t0 - 1e-9 * std::max(1.0, t0)) { ++next_out; continue; }
+        const bool at_start = std::abs(t_out - t0) <= 1e-9 * std::max(1.0, t0);
+        const bool at_end = std::abs(t_out - t1) <= 1e-9 * std::max(1.0, t1);
+        // An output at a boundary belongs to the segment that starts there (post-jump state),
+        // except the very last one.
+        if (at_end && k + 2 < bounds.size()) break;
+        if (at_start) is_output[0] = true;
+        else if (at_end) { times.push_back(t1); is_output.push_back(true); }
+        else { times.push_back(t_out); is_output.push_back(true); }
+        ++next_out;
+      }
+      if (times.back() != t1) { times.push_back(t1); is_output.push_back(false); }
+      loop.begin_segment(x, t0, t1);
+      std::size_t idx = 0;
+      auto observer = [&](const State& xs, double t) {
+        if (is_output[idx++]) record(xs, t);
+      };
+      if (s.integrator == "rk4") {
+        odeint::runge_kutta4<State> rk4;
+        odeint::integrate_times(rk4, std::ref(loop), x, times.begin(), times.end(), s.dt, observer);
+      } else {
+        auto stepper = odeint::make_dense_output(s.atol, s.rtol, odeint::runge_kutta_dopri5<State>());
+        odeint::integrate_times(boost::ref(stepper), std::ref(loop), x, times.begin(), times.end(), dt, observer);
+        dt = std::max(stepper.current_time_step(), 1e-9);
+      }
+    }
+  } catch (const Diverged& d) {
+    result.diverged = true;
+    result.diverged_at = d.t;
+    result.divergence_reason = d.reason;
+  }
+  if (result.diverged) {
+    result.diverged_state = Eigen::Map<const Eigen::VectorXd>(x.data(), 2 * n);
+  }
+  result.joints = metrics.finish();
+  result.rhs_evaluations = loop.rhs_count();
+  result.output_rows = metrics.count();
+  if (result.final_theta_hat.size() == 0) result.final_theta_hat = loop.controller().theta_hat(x.data() + (x.size() - static_cast<std::size_t>(ctrl.num_states())));
+  return result;
+}
+
+}  // namespace mrac

@@ -1,0 +1,52 @@
+// Closed-loop simulation of plant + controller + reference model (Boost.Odeint inside).
+//
+// State: plant q, q' (n each), reference-model states, controller states. Integration is split
+// into segments at every discontinuity (reference steps, controller samples, payload change);
+// the log is taken at multiples of scenario.output_interval by dense output (dopri5) or by
+// stepping onto them (rk4). Metrics are computed at those output times.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "config/design.h"
+
+namespace mrac {
+
+struct JointMetrics {
+  double max_abs_error = 0;   // max |q - q_d| [rad]
+  double rms_error = 0;       // [rad]
+  double settling_time = 0;   // [s] last output time with |e| > settling_tolerance (0: never)
+  double final_error = 0;     // e at the end [rad]
+  double max_abs_torque = 0;  // [N m], applied (after saturation)
+  double rms_torque = 0;      // [N m]
+  double rms_torque_rate = 0; // [N m / s], from successive output samples
+  double saturated_fraction = 0;  // share of output samples at the torque limit
+};
+
+struct SimulationResult {
+  std::string controller;
+  std::vector<JointMetrics> joints;
+  Eigen::VectorXd final_theta_hat;
+  bool diverged = false;
+  double diverged_at = 0;          // [s]
+  std::string divergence_reason;
+  Eigen::VectorXd diverged_state;  // q, q' at divergence
+  double end_time = 0;             // [s] time reached
+  long rhs_evaluations = 0;
+  std::size_t output_rows = 0;
+};
+
+// Receives one log row at each output time; columns as log_columns().
+using LogSink = std::function<void(const std::vector<double>&)>;
+
+// Column names: t, r<i>, q<i>, qdot<i>, q_ref<i>, e<i>, u<i>, qhat_dot<i>, theta_hat<j>.
+std::vector<std::string> log_columns(const Design& design);
+
+// Runs the design's scenario. Throws InputError on an invalid design; a numerical divergence
+// is reported in the result, not thrown. Re-entrant: all state is local to the call.
+SimulationResult simulate(const Design& design, const LogSink& sink = {});
+
+}  // namespace mrac
