@@ -28,6 +28,7 @@ add_library(mrac_toolkit
   src/sim/reference_signal.cpp
   src/sim/simulator.cpp
   src/sim/simulation_outputs.cpp
+  src/sim/reproduction.cpp
   src/io/plot.cpp
   src/synth/transfer_function.cpp
   src/synth/mrac_synthesis.cpp
@@ -41,7 +42,8 @@ target_include_directories(mrac_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mrac_toolkit PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json Boost::headers)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
 target_compile_options(mrac_toolkit PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
-target_compile_definitions(mrac_toolkit PUBLIC MRAC_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(mrac_toolkit PUBLIC MRAC_VERSION="${PROJECT_VERSION}"
+  MRAC_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_executable(mrac apps/mrac.cpp)
 target_link_libraries(mrac PRIVATE mrac::toolkit CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -6,6 +6,7 @@
 #include "common/error.h"
 #include "config/design.h"
 #include "io/output_dir.h"
+#include "sim/reproduction.h"
 #include "sim/simulation_outputs.h"
 #include "synth/mrac_synthesis.h"
 #include "synth/synthesis_json.h"
@@ -55,6 +56,15 @@ int run_simulate(const std::string& design_path, const std::string& out) {
   return 0;
 }
 
+int run_reproduce(const std::string& data_dir, const std::string& out) {
+  const mrac::ReproductionSummary s = mrac::reproduce_paper(data_dir, out);
+  std::cerr << "MRAC max |e|: " << s.mrac_max_error[0] << " / " << s.mrac_max_error[1]
+            << " rad (paper 0.32 / 0.5); baseline: " << s.baseline_max_error[0] << " / " << s.baseline_max_error[1]
+            << " rad (paper 0.05 / 0.26). Report: " << out << "/report.md\n";
+  if (!s.plots) std::cerr << "mrac: note: gnuplot not found; figures skipped (data in the logs)\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -79,6 +89,11 @@ int main(int argc, char** argv) {
       "Writes log.csv, metrics.json, config.json (effective design), tracking_error.{png,svg}, "
       "theta_hat.{png,svg}.\nExit status 3 when the simulation diverged (reported in metrics.json).");
 
+  std::string repro_out, repro_data = std::string(MRAC_DATA_DIR) + "/paper";
+  auto* reproduce = app.add_subcommand("reproduce", "Run the paper's two experiments (section 4): Figures 1-4, report.md");
+  reproduce->add_option("--out", repro_out, "Output folder (replaced atomically at the end)")->required();
+  reproduce->add_option("--data", repro_data, "Folder with mrac.json and hajjir_schwartz.json")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -88,6 +103,7 @@ int main(int argc, char** argv) {
   try {
     if (*synth) return run_synth(design_path, out);
     if (*simulate) return run_simulate(sim_design, sim_out);
+    if (*reproduce) return run_reproduce(repro_data, repro_out);
   } catch (const mrac::InputError& e) {
     std::cerr << "mrac: error: " << e.what() << "\n";
     return 2;

@@ -309,19 +309,23 @@ SignalSpec read_signal(const Node& node, const std::string& directory) {
   SignalSpec s;
   s.type = r.string("type");
   if (s.type == "step") {
+    s.kind = SignalKind::step;
     s.amplitude = r.number("amplitude", 1.0);
     s.time = r.number("time", 0.0);
   } else if (s.type == "steps") {
+    s.kind = SignalKind::steps;
     s.times = std_vector(r.at("times").vector());
     s.values = std_vector(r.at("values").vector(static_cast<int>(s.times.size())));
     for (std::size_t i = 1; i < s.times.size(); ++i)
       require(s.times[i] > s.times[i - 1], r.child_path("times"), "must be strictly increasing");
   } else if (s.type == "sine" || s.type == "square") {
+    s.kind = s.type == "sine" ? SignalKind::sine : SignalKind::square;
     s.amplitude = r.number("amplitude", 1.0);
     s.frequency = positive(r.at("frequency"));
     s.phase = r.number("phase", 0.0);
     s.offset = r.number("offset", 0.0);
   } else if (s.type == "sines") {
+    s.kind = SignalKind::sines;
     s.amplitudes = std_vector(r.at("amplitudes").vector());
     const int m = static_cast<int>(s.amplitudes.size());
     s.frequencies = std_vector(r.at("frequencies").vector(m));
@@ -331,6 +335,7 @@ SignalSpec read_signal(const Node& node, const std::string& directory) {
     else s.phases.assign(s.amplitudes.size(), 0.0);
     s.offset = r.number("offset", 0.0);
   } else if (s.type == "csv") {
+    s.kind = SignalKind::csv;
     const std::string file = r.string("file");
     const std::string column = r.string("column");
     const std::string time_column = r.string("time_column", "t");

@@ -70,8 +70,11 @@ struct ControllerSpec {
 };
 
 // A reference input r(t) for one joint [rad].
+enum class SignalKind { step, steps, sine, square, sines, csv };
+
 struct SignalSpec {
   std::string type;              // step, steps, sine, square, sines, csv
+  SignalKind kind = SignalKind::step;
   double amplitude = 0, time = 0, frequency = 0, phase = 0, offset = 0;  // [rad], [s], [Hz], [rad]
   std::vector<double> times, values;                 // steps; csv samples (t [s], r [rad])
   std::vector<double> amplitudes, frequencies, phases;  // sines

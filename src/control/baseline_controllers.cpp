@@ -27,8 +27,8 @@ void HajjirSchwartzController::initial_state(double* x) const {
   all.tail(p_) = theta_hat0_;
 }
 
-Eigen::VectorXd HajjirSchwartzController::theta_hat(const double* x) const {
-  return Eigen::Map<const Eigen::VectorXd>(x + 3 * n_, p_);
+void HajjirSchwartzController::theta_hat(const double* x, Eigen::VectorXd& out) const {
+  out = Eigen::Map<const Eigen::VectorXd>(x + 3 * n_, p_);
 }
 
 void HajjirSchwartzController::velocity_estimate(const ControlInput& in, const double* x,

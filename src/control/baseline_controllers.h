@@ -19,7 +19,7 @@ class HajjirSchwartzController final : public Controller {
   int num_states() const override { return 3 * n_ + p_; }
   void initial_state(double* x) const override;
   void evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) override;
-  Eigen::VectorXd theta_hat(const double* x) const override;
+  void theta_hat(const double* x, Eigen::VectorXd& out) const override;
   void velocity_estimate(const ControlInput& in, const double* x, Eigen::VectorXd& out) const override;
 
  private:
@@ -42,7 +42,7 @@ class ComputedTorqueController final : public Controller {
   int num_states() const override { return 0; }
   void initial_state(double*) const override {}
   void evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) override;
-  Eigen::VectorXd theta_hat(const double*) const override { return theta_; }
+  void theta_hat(const double*, Eigen::VectorXd& out) const override { out = theta_; }
   void velocity_estimate(const ControlInput& in, const double*, Eigen::VectorXd& out) const override {
     out = in.qdot;
   }

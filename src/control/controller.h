@@ -31,7 +31,7 @@ class Controller {
   // Torque u [N m] and the controller's state derivative dx at state x.
   virtual void evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) = 0;
   // Current parameter estimate (the true theta for computed torque).
-  virtual Eigen::VectorXd theta_hat(const double* x) const = 0;
+  virtual void theta_hat(const double* x, Eigen::VectorXd& out) const = 0;
   // Velocity the controller uses [rad/s] (observer estimate, or the true velocity).
   virtual void velocity_estimate(const ControlInput& in, const double* x, Eigen::VectorXd& out) const = 0;
 };

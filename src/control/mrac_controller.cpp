@@ -39,8 +39,8 @@ void MracController::initial_state(double* x) const {
   all.tail(p_) = theta_hat0_;
 }
 
-Eigen::VectorXd MracController::theta_hat(const double* x) const {
-  return Eigen::Map<const Eigen::VectorXd>(x + num_states() - p_, p_);
+void MracController::theta_hat(const double* x, Eigen::VectorXd& out) const {
+  out = Eigen::Map<const Eigen::VectorXd>(x + num_states() - p_, p_);
 }
 
 void MracController::velocity_estimate(const ControlInput&, const double* x, Eigen::VectorXd& out) const {

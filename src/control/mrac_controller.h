@@ -15,7 +15,7 @@ class MracController final : public Controller {
   int num_states() const override;
   void initial_state(double* x) const override;
   void evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) override;
-  Eigen::VectorXd theta_hat(const double* x) const override;
+  void theta_hat(const double* x, Eigen::VectorXd& out) const override;
   void velocity_estimate(const ControlInput& in, const double* x, Eigen::VectorXd& out) const override;
 
  private:

@@ -43,7 +43,7 @@ bool render_plot(const std::filesystem::path& dir, const PlotSpec& spec) {
      << "set datafile separator ','\nset key autotitle columnhead\nset grid\n"
      << "set title " << quoted(spec.title) << "\nset xlabel " << quoted(spec.xlabel) << "\nset ylabel "
      << quoted(spec.ylabel) << "\n";
-  for (const char* term : {"pngcairo size 900,540 font ',10'", "svg size 900,540"}) {
+  for (const char* term : {"pngcairo noenhanced size 900,540 font ',10'", "svg noenhanced size 900,540"}) {
     const std::string ext = std::string(term).rfind("png", 0) == 0 ? "png" : "svg";
     gp << "set terminal " << term << "\nset output " << quoted(spec.name + "." + ext) << "\n"
        << plot.str() << "\nunset output\n";

@@ -6,16 +6,16 @@
 namespace mrac {
 
 double evaluate_signal(const SignalSpec& s, double t) {
-  if (s.type == "step") return t >= s.time ? s.amplitude : 0.0;
-  if (s.type == "steps") {
+  if (s.kind == SignalKind::step) return t >= s.time ? s.amplitude : 0.0;
+  if (s.kind == SignalKind::steps) {
     double v = 0;
     for (std::size_t i = 0; i < s.times.size() && t >= s.times[i]; ++i) v = s.values[i];
     return v;
   }
   const double w = 2 * M_PI * s.frequency;
-  if (s.type == "sine") return s.offset + s.amplitude * std::sin(w * t + s.phase);
-  if (s.type == "square") return s.offset + (std::sin(w * t + s.phase) >= 0 ? s.amplitude : -s.amplitude);
-  if (s.type == "sines") {
+  if (s.kind == SignalKind::sine) return s.offset + s.amplitude * std::sin(w * t + s.phase);
+  if (s.kind == SignalKind::square) return s.offset + (std::sin(w * t + s.phase) >= 0 ? s.amplitude : -s.amplitude);
+  if (s.kind == SignalKind::sines) {
     double v = s.offset;
     for (std::size_t i = 0; i < s.amplitudes.size(); ++i)
       v += s.amplitudes[i] * std::sin(2 * M_PI * s.frequencies[i] * t + s.phases[i]);
@@ -32,9 +32,9 @@ double evaluate_signal(const SignalSpec& s, double t) {
 
 std::vector<double> signal_breakpoints(const SignalSpec& s, double duration) {
   std::vector<double> out;
-  if (s.type == "step") out.push_back(s.time);
-  if (s.type == "steps") out = s.times;
-  if (s.type == "square") {
+  if (s.kind == SignalKind::step) out.push_back(s.time);
+  if (s.kind == SignalKind::steps) out = s.times;
+  if (s.kind == SignalKind::square) {
     // sin(w t + phase) changes sign at w t + phase = k pi.
     const double w = 2 * M_PI * s.frequency;
     for (double k = std::ceil(s.phase / M_PI); (k * M_PI - s.phase) / w < duration; k += 1.0)

@@ -310,7 +310,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
   const auto n_out = static_cast<long>(std::floor(s.duration / s.output_interval + 1e-9));
   MetricsAccumulator metrics(n, s);
   std::vector<double> row(log_columns(design).size());
-  Eigen::VectorXd e(n), vel(n);
+  Eigen::VectorXd e(n), vel(n), th(design.robot.theta.size());
   long next_out = 0;  // index of the next output time k * output_interval
   const Controller& ctrl = loop.controller();
 
@@ -332,11 +332,10 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     for (int i = 0; i < n; ++i) row[c++] = e[i] = xs[static_cast<std::size_t>(i)] - in.qd[i];
     for (int i = 0; i < n; ++i) row[c++] = u[i];
     for (int i = 0; i < n; ++i) row[c++] = vel[i];
-    const Eigen::VectorXd th = ctrl.theta_hat(xs.data() + (xs.size() - static_cast<std::size_t>(ctrl.num_states())));
+    ctrl.theta_hat(xs.data() + (xs.size() - static_cast<std::size_t>(ctrl.num_states())), th);
     for (Eigen::Index j = 0; j < th.size(); ++j) row[c++] = th[j];
     metrics.add(t, e, u);
     if (sink) sink(row);
-    result.final_theta_hat = th;
     result.end_time = t;
   };
 
@@ -385,9 +384,10 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     result.diverged_state = Eigen::Map<const Eigen::VectorXd>(x.data(), 2 * n);
   }
   result.joints = metrics.finish();
+  result.final_theta_hat = th;
   result.rhs_evaluations = loop.rhs_count();
   result.output_rows = metrics.count();
-  if (result.final_theta_hat.size() == 0) result.final_theta_hat = loop.controller().theta_hat(x.data() + (x.size() - static_cast<std::size_t>(ctrl.num_states())));
+  if (result.output_rows == 0) ctrl.theta_hat(x.data() + (x.size() - static_cast<std::size_t>(ctrl.num_states())), result.final_theta_hat);
   return result;
 }
 

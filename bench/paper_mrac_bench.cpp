@@ -1,0 +1,29 @@
+// The paper's 10 s MRAC run (data/paper/mrac.json), without writing a log: the cost of one
+// closed-loop simulation as the tuner sees it. Run: build/release/bench/mrac_bench
+#include <benchmark/benchmark.h>
+
+#include "config/design.h"
+#include "sim/simulator.h"
+
+namespace {
+
+void run(benchmark::State& state, const char* file, double rtol) {
+  mrac::Design design = mrac::load_design(std::string(MRAC_SOURCE_DIR) + "/data/paper/" + file);
+  design.scenario.rtol = rtol;
+  design.scenario.output_interval = 0.01;
+  long rhs = 0;
+  for (auto _ : state) {
+    const mrac::SimulationResult r = mrac::simulate(design);
+    rhs = r.rhs_evaluations;
+    benchmark::DoNotOptimize(r.joints[0].max_abs_error);
+  }
+  state.counters["rhs_calls"] = static_cast<double>(rhs);
+}
+
+void paper_mrac_10s_rtol1e6(benchmark::State& state) { run(state, "mrac.json", 1e-6); }
+void paper_hajjir_schwartz_10s_rtol1e6(benchmark::State& state) { run(state, "hajjir_schwartz.json", 1e-6); }
+
+}  // namespace
+
+BENCHMARK(paper_mrac_10s_rtol1e6)->Unit(benchmark::kMillisecond);
+BENCHMARK(paper_hajjir_schwartz_10s_rtol1e6)->Unit(benchmark::kMillisecond);
