@@ -258,9 +258,13 @@ ControllerSpec read_controller(const Node& node, const RobotSpec& robot) {
     if (auto o = c.find("observer"); o || p > 0) read_observer(c, n, m.L1, m.L2);
     if (p > 0) {
       m.gamma = per_joint(c, "gamma", p, 0.1);
+      const std::string law = c.string("adaptation_law", "descent");
+      require(law == "descent" || law == "as_printed", c.child_path("adaptation_law"),
+              "must be \"descent\" (Proj(-Gamma zeta e_v)) or \"as_printed\" (Proj(+Gamma zeta e_v), eq. 37)");
+      m.adaptation_sign = law == "descent" ? 1.0 : -1.0;
       m.projection = read_projection(c, robot, p);
     } else {
-      c.allow({"gamma", "projection"});
+      c.allow({"gamma", "projection", "adaptation_law"});
     }
   } else if (spec.type == "hajjir_schwartz") {
     HajjirSchwartzSpec& h = spec.hajjir_schwartz;

@@ -45,6 +45,9 @@ struct MracSpec {
   double l = 1.0;                // filter input gain
   Eigen::VectorXd L1, L2;        // observer gains per joint [1/s], [1/s^2]
   Eigen::VectorXd gamma;         // adaptation gains per parameter (diagonal Gamma)
+  // +1: theta_hat' = Proj(-Gamma zeta e_v) (gradient descent, default); -1: the sign of eq. (37)
+  // as printed, kept so that its divergence can be shown (docs/theory.md).
+  double adaptation_sign = 1;
   ProjectionSpec projection;
 };
 

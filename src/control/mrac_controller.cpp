@@ -90,7 +90,7 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
   }
   const ProjectionSpec& pr = spec_.projection;
   for (int j = 0; j < p_; ++j)
-    dth[j] = project(th[j], -spec_.gamma[j] * zeta_ev_[j], pr.lower[j], pr.upper[j], pr.delta[j]);
+    dth[j] = project(th[j], -spec_.adaptation_sign * spec_.gamma[j] * zeta_ev_[j], pr.lower[j], pr.upper[j], pr.delta[j]);
 }
 
 }  // namespace mrac
