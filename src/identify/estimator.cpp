@@ -1,0 +1,347 @@
+#include "identify/estimator.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "common/error.h"
+#include "robot/robot_model.h"
+
+namespace mrac::identify {
+
+namespace {
+
+// The two-link constraint as a change of variables: P = [[t1, t3], [t3, t2]] = L L^T with
+// L = [[e^u0, 0], [u1, e^u2]], so t1 = e^{2 u0}, t3 = e^{u0} u1, t2 = u1^2 + e^{2 u2}. Every u gives
+// t1 > 0, t2 > 0 and t1 t2 - t3^2 = e^{2 u0 + 2 u2} > 0; every strictly feasible theta has one u.
+struct Cholesky2 {
+  static void forward(const double* u, double* t) {
+    const double a = std::exp(u[0]), c = std::exp(u[2]);
+    t[0] = a * a;
+    t[2] = a * u[1];
+    t[1] = u[1] * u[1] + c * c;
+  }
+  // G(l, k) = d t_l / d u_k for l, k < 3 (t ordered theta1, theta2, theta3).
+  static void jacobian(const double* u, double G[3][3]) {
+    const double a = std::exp(u[0]), c = std::exp(u[2]);
+    G[0][0] = 2 * a * a, G[0][1] = 0, G[0][2] = 0;
+    G[1][0] = 0, G[1][1] = 2 * u[1], G[1][2] = 2 * c * c;
+    G[2][0] = a * u[1], G[2][1] = a, G[2][2] = 0;
+  }
+  static void inverse(const double* t, double* u) {
+    u[0] = 0.5 * std::log(t[0]);
+    u[1] = t[2] / std::sqrt(t[0]);
+    u[2] = 0.5 * std::log(t[1] - t[2] * t[2] / t[0]);
+  }
+};
+
+// One scalar residual y - w . phi(u) (a row of the stacked regression).
+class RowResidual final : public ceres::CostFunction {
+ public:
+  RowResidual(const double* w, double y, int m, bool constrained) : w_(w), y_(y), m_(m), constrained_(constrained) {
+    set_num_residuals(1);
+    mutable_parameter_block_sizes()->push_back(m);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* u = parameters[0];
+    double r = y_;
+    int start = 0;
+    double t[3];
+    if (constrained_) {
+      Cholesky2::forward(u, t);
+      r -= w_[0] * t[0] + w_[1] * t[1] + w_[2] * t[2];
+      start = 3;
+    }
+    for (int k = start; k < m_; ++k) r -= w_[k] * u[k];
+    residuals[0] = r;
+    if (jacobians && jacobians[0]) {
+      double* J = jacobians[0];
+      if (constrained_) {
+        double G[3][3];
+        Cholesky2::jacobian(u, G);
+        for (int k = 0; k < 3; ++k) J[k] = -(w_[0] * G[0][k] + w_[1] * G[1][k] + w_[2] * G[2][k]);
+      }
+      for (int k = start; k < m_; ++k) J[k] = -w_[k];
+    }
+    return true;
+  }
+
+ private:
+  const double* w_;
+  double y_;
+  int m_;
+  bool constrained_;
+};
+
+Eigen::VectorXd column_scales(const RowMatrix& W) {
+  Eigen::VectorXd s = W.colwise().norm().transpose();
+  for (Eigen::Index k = 0; k < s.size(); ++k)
+    if (!(s[k] > 0)) s[k] = 1;  // an all-zero column: left unscaled (it is in the null space)
+  return s;
+}
+
+}  // namespace
+
+ParameterLayout make_layout(int joints, int theta_count, const IdentifySpec& spec) {
+  ParameterLayout l;
+  l.joints = joints;
+  l.theta_count = theta_count;
+  for (int i = 0; i < theta_count; ++i) l.names.push_back("theta" + std::to_string(i + 1));
+  int next = theta_count;
+  auto add = [&](const std::vector<bool>& on, std::vector<int>& index, const std::string& what) {
+    index.assign(joints, -1);
+    for (int j = 0; j < joints; ++j)
+      if (on[static_cast<std::size_t>(j)]) {
+        index[j] = next++;
+        l.names.push_back(what + "[" + std::to_string(j) + "]");
+      }
+  };
+  add(spec.friction.viscous, l.viscous, "viscous");
+  add(spec.friction.coulomb, l.coulomb, "coulomb");
+  add(spec.armature, l.armature, "armature");
+  l.size = next;
+  return l;
+}
+
+Eigen::VectorXd make_phi(const ParameterLayout& l, const Eigen::VectorXd& theta, const Eigen::VectorXd& viscous,
+                         const Eigen::VectorXd& coulomb, const Eigen::VectorXd& armature) {
+  Eigen::VectorXd phi = Eigen::VectorXd::Zero(l.size);
+  phi.head(l.theta_count) = theta;
+  for (int j = 0; j < l.joints; ++j) {
+    if (l.viscous[j] >= 0 && viscous.size() > j) phi[l.viscous[j]] = viscous[j];
+    if (l.coulomb[j] >= 0 && coulomb.size() > j) phi[l.coulomb[j]] = coulomb[j];
+    if (l.armature[j] >= 0 && armature.size() > j) phi[l.armature[j]] = armature[j];
+  }
+  return phi;
+}
+
+Regression build_regression(const RobotModel& model, const ParameterLayout& l, const FrictionModel& friction,
+                            const ProcessedLog& log) {
+  const int n = l.joints;
+  const Eigen::Index N = log.t.size();
+  Regression r;
+  r.W = RowMatrix::Zero(N * n, l.size);
+  r.y.resize(N * n);
+  Eigen::MatrixXd Y(n, l.theta_count);
+  Eigen::VectorXd q(n), qd(n), qdd(n);
+  for (Eigen::Index i = 0; i < N; ++i) {
+    q = log.q.row(i).transpose();
+    qd = log.qd.row(i).transpose();
+    qdd = log.qdd.row(i).transpose();
+    model.regressor(q, qd, qdd, Y);
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Index row = i * n + j;
+      r.W.row(row).head(l.theta_count) = Y.row(j);
+      if (l.viscous[j] >= 0) r.W(row, l.viscous[j]) = qd[j];
+      if (l.coulomb[j] >= 0) r.W(row, l.coulomb[j]) = friction.sign(qd[j]);
+      if (l.armature[j] >= 0) r.W(row, l.armature[j]) = qdd[j];
+      r.y[row] = log.tau(i, j);
+    }
+  }
+  return r;
+}
+
+Regression stack(const std::vector<Regression>& parts) {
+  Eigen::Index rows = 0, cols = parts.empty() ? 0 : parts.front().W.cols();
+  for (const auto& p : parts) rows += p.W.rows();
+  Regression r;
+  r.W.resize(rows, cols);
+  r.y.resize(rows);
+  Eigen::Index at = 0;
+  for (const auto& p : parts) {
+    r.W.middleRows(at, p.W.rows()) = p.W;
+    r.y.segment(at, p.y.size()) = p.y;
+    at += p.W.rows();
+  }
+  return r;
+}
+
+Excitation analyze_excitation(const RowMatrix& W, const std::vector<std::string>& names) {
+  Excitation e;
+  const Eigen::VectorXd s = column_scales(W);
+  const Eigen::MatrixXd scaled = W * s.cwiseInverse().asDiagonal();
+  // QR first (tall matrix), then the SVD of the small triangular factor.
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(scaled);
+  const Eigen::Index m = W.cols();
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(m).triangularView<Eigen::Upper>();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullV);
+  e.singular_values = svd.singularValues();
+  e.right_vectors = svd.matrixV();
+  const double top = e.singular_values.size() ? e.singular_values[0] : 0;
+  e.rank = 0;
+  for (Eigen::Index i = 0; i < m; ++i)
+    if (e.singular_values[i] > kRankTolerance * top) ++e.rank;
+  const double bottom = m ? e.singular_values[m - 1] : 0;
+  e.condition_number = e.rank < m ? std::numeric_limits<double>::infinity() : top / bottom;
+  e.identifiable.assign(static_cast<std::size_t>(m), true);
+  auto involved = [&](Eigen::Index i, double threshold) {
+    std::vector<Eigen::Index> out;
+    for (Eigen::Index k = 0; k < m; ++k)
+      if (std::abs(e.right_vectors(k, i)) > threshold) out.push_back(k);
+    return out;
+  };
+  auto list = [&](const std::vector<Eigen::Index>& ks) {
+    std::string text;
+    for (auto k : ks) text += (text.empty() ? "" : ", ") + names[static_cast<std::size_t>(k)];
+    return text;
+  };
+  for (Eigen::Index i = e.rank; i < m; ++i) {
+    const auto ks = involved(i, 0.1);
+    for (auto k : ks) e.identifiable[static_cast<std::size_t>(k)] = false;
+    e.warnings.push_back("not identifiable from these logs: " + list(ks) +
+                         " (their regressor columns are linearly dependent; only a combination is determined; "
+                         "relative singular value " + format_number(e.singular_values[i] / top) + ")");
+  }
+  if (e.rank == m && e.condition_number > kConditionWarning) {
+    std::vector<Eigen::Index> all;
+    for (Eigen::Index i = 0; i < m; ++i)
+      if (e.singular_values[i] < top / kConditionWarning)
+        for (auto k : involved(i, 0.3))
+          if (std::find(all.begin(), all.end(), k) == all.end()) all.push_back(k);
+    e.warnings.push_back("poorly exciting logs: the column-scaled regressor has condition number " +
+                         format_number(e.condition_number) + " (> " + format_number(kConditionWarning) +
+                         "); weakly determined: " + list(all));
+  }
+  return e;
+}
+
+Eigen::VectorXd ordinary_least_squares(const Regression& r) {
+  const Eigen::VectorXd s = column_scales(r.W);
+  const Eigen::MatrixXd scaled = r.W * s.cwiseInverse().asDiagonal();
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(scaled);
+  const Eigen::Index m = r.W.cols();
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(m).triangularView<Eigen::Upper>();
+  const Eigen::VectorXd qty = (qr.householderQ().transpose() * r.y).head(m);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  Eigen::VectorXd coeff = svd.matrixU().transpose() * qty;
+  for (Eigen::Index i = 0; i < m; ++i) coeff[i] = sv[i] > kRankTolerance * sv[0] ? coeff[i] / sv[i] : 0.0;
+  return (svd.matrixV() * coeff).cwiseQuotient(s);
+}
+
+Eigen::VectorXd project_two_link(const Eigen::VectorXd& theta) {
+  Eigen::VectorXd t = theta;
+  const double floor = 1e-6 * std::max(1.0, theta.head(3).cwiseAbs().maxCoeff());
+  t[0] = std::max(t[0], floor);
+  t[1] = std::max(t[1], floor);
+  const double limit = 0.99 * std::sqrt(t[0] * t[1]);
+  if (std::abs(t[2]) > limit) t[2] = std::copysign(limit, t[2]);
+  return t;
+}
+
+Estimate estimate_parameters(const Regression& r, const ParameterLayout& layout, const Eigen::VectorXd& initial,
+                             const EstimationOptions& options, const std::vector<bool>& identifiable) {
+  const int m = layout.size;
+  const bool constrained = options.constrain_two_link && layout.theta_count >= 3;
+  Estimate est;
+  est.phi_initial = initial;
+  Eigen::VectorXd u = initial;
+  if (constrained) {
+    Eigen::VectorXd t = initial.head(3);
+    const bool feasible = t[0] > 0 && t[1] > 0 && t[0] * t[1] > t[2] * t[2] * (1 + 1e-12);
+    if (!feasible) {
+      Eigen::VectorXd full = initial.head(layout.theta_count);
+      full = project_two_link(full);
+      t = full.head(3);
+      est.initial_projected = true;
+    }
+    Cholesky2::inverse(t.data(), u.data());
+  }
+
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  std::unique_ptr<ceres::LossFunction> loss;
+  if (options.loss == "huber") loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
+  else if (options.loss == "cauchy") loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+  std::vector<std::unique_ptr<RowResidual>> rows;
+  rows.reserve(static_cast<std::size_t>(r.W.rows()));
+  for (Eigen::Index i = 0; i < r.W.rows(); ++i) {
+    rows.push_back(std::make_unique<RowResidual>(r.W.row(i).data(), r.y[i], m, constrained));
+    problem.AddResidualBlock(rows.back().get(), loss.get(), u.data());
+  }
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = options.max_iterations;
+  so.function_tolerance = 1e-15;
+  so.gradient_tolerance = 1e-15;
+  so.parameter_tolerance = 1e-13;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  est.termination = ceres::TerminationTypeToString(summary.termination_type);
+  est.message = summary.message;
+  est.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  est.initial_cost = summary.initial_cost;
+  est.final_cost = summary.final_cost;
+
+  est.phi = u;
+  Eigen::MatrixXd G = Eigen::MatrixXd::Identity(m, m);
+  if (constrained) {
+    double t[3], J[3][3];
+    Cholesky2::forward(u.data(), t);
+    Cholesky2::jacobian(u.data(), J);
+    for (int l = 0; l < 3; ++l) {
+      est.phi[l] = t[l];
+      for (int k = 0; k < 3; ++k) G(l, k) = J[l][k];
+    }
+  }
+
+  // Covariance of u from Ceres ((J^T J)^-1, pseudo-inverse when rank deficient), mapped to phi
+  // by the Jacobian of the change of variables and scaled by the residual variance.
+  const Eigen::VectorXd residual = r.y - r.W * est.phi;
+  const double dof = std::max<double>(1.0, static_cast<double>(r.W.rows() - m));
+  const double rss = options.loss == "none" ? residual.squaredNorm() : 2 * est.final_cost;
+  est.residual_sigma = std::sqrt(rss / dof);
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.null_space_rank = -1;
+  co.min_reciprocal_condition_number = 1e-14;
+  co.num_threads = 1;
+  ceres::Covariance covariance(co);
+  std::vector<std::pair<const double*, const double*>> blocks{{u.data(), u.data()}};
+  est.phi_std = Eigen::VectorXd::Constant(m, std::numeric_limits<double>::quiet_NaN());
+  est.covariance = Eigen::MatrixXd::Constant(m, m, std::numeric_limits<double>::quiet_NaN());
+  if (covariance.Compute(blocks, &problem)) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cu(m, m);
+    covariance.GetCovarianceBlock(u.data(), u.data(), cu.data());
+    est.covariance = est.residual_sigma * est.residual_sigma * (G * cu * G.transpose());
+    est.covariance_ok = true;
+    for (int k = 0; k < m; ++k)
+      if (identifiable.empty() || identifiable[static_cast<std::size_t>(k)])
+        est.phi_std[k] = std::sqrt(std::max(0.0, est.covariance(k, k)));
+  }
+  est.time_seconds = summary.total_time_in_seconds;
+  return est;
+}
+
+Metrics evaluate(const Regression& r, int joints, const Eigen::VectorXd& phi) {
+  Metrics m;
+  const Eigen::VectorXd residual = r.y - r.W * phi;
+  const Eigen::Index N = r.y.size() / joints;
+  m.samples = static_cast<std::size_t>(N);
+  m.torque_rms.resize(joints);
+  m.measured_rms.resize(joints);
+  for (int j = 0; j < joints; ++j) {
+    double a = 0, b = 0;
+    for (Eigen::Index i = 0; i < N; ++i) {
+      a += residual[i * joints + j] * residual[i * joints + j];
+      b += r.y[i * joints + j] * r.y[i * joints + j];
+    }
+    m.torque_rms[j] = std::sqrt(a / static_cast<double>(N));
+    m.measured_rms[j] = std::sqrt(b / static_cast<double>(N));
+  }
+  const double yn = r.y.norm();
+  m.relative_error = yn > 0 ? residual.norm() / yn : std::numeric_limits<double>::infinity();
+  return m;
+}
+
+}  // namespace mrac::identify

@@ -1,0 +1,90 @@
+// The estimation core: the stacked linear regression tau = W phi (rigid body, friction,
+// armature), its excitation analysis (column-scaled SVD), ordinary least squares, and the
+// Ceres fit with robust loss, physical constraints and covariance. Ceres stays in the .cpp.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "identify/identify_spec.h"
+#include "identify/log_data.h"
+
+namespace mrac {
+class RobotModel;
+}
+
+namespace mrac::identify {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Where each physical parameter sits in phi = [theta, viscous..., coulomb..., armature...].
+struct ParameterLayout {
+  int joints = 0, theta_count = 0, size = 0;
+  std::vector<int> viscous, coulomb, armature;  // per joint: index in phi, or -1 when off
+  std::vector<std::string> names;               // "theta1", "viscous[0]", "armature[1]", ...
+};
+ParameterLayout make_layout(int joints, int theta_count, const IdentifySpec& spec);
+// phi from physical values (only the enabled entries of the per-joint vectors are used).
+Eigen::VectorXd make_phi(const ParameterLayout& layout, const Eigen::VectorXd& theta, const Eigen::VectorXd& viscous,
+                         const Eigen::VectorXd& coulomb, const Eigen::VectorXd& armature);
+
+// Rows sample-major: row i n + j is joint j of sample i.
+//   W row = [Y(q, qd, qdd)_j, qd_j (viscous), s(qd_j) (Coulomb), qdd_j (armature)],  y = tau_j.
+struct Regression {
+  RowMatrix W;
+  Eigen::VectorXd y;
+};
+Regression build_regression(const RobotModel& model, const ParameterLayout& layout, const FrictionModel& friction,
+                            const ProcessedLog& log);
+Regression stack(const std::vector<Regression>& parts);
+
+// How well the stacked regressor excites phi: SVD of W with unit-norm columns.
+struct Excitation {
+  Eigen::VectorXd singular_values;  // descending
+  Eigen::MatrixXd right_vectors;    // V, columns match singular_values
+  double condition_number = 0;      // sigma_max / sigma_min (inf when rank deficient)
+  int rank = 0;                     // sigma_i > rank_tolerance sigma_max
+  std::vector<bool> identifiable;   // per parameter: false when it lies in the numerical null space
+  std::vector<std::string> warnings;
+};
+inline constexpr double kRankTolerance = 1e-9;        // relative singular value below: null space
+inline constexpr double kConditionWarning = 1e3;      // above: "poorly exciting" warning
+Excitation analyze_excitation(const RowMatrix& W, const std::vector<std::string>& names);
+
+// Ordinary least squares (column-scaled, truncated SVD: minimum-norm in the null space).
+Eigen::VectorXd ordinary_least_squares(const Regression& r);
+
+struct EstimationOptions {
+  std::string loss = "none";   // "none", "huber", "cauchy"
+  double loss_scale = 1;       // [N m]
+  bool constrain_two_link = false;  // theta1, theta2 > 0, theta1 theta2 > theta3^2 via Cholesky factors
+  int max_iterations = 100;
+};
+
+struct Estimate {
+  Eigen::VectorXd phi, phi_initial, phi_std;  // std NaN when not identifiable or unavailable
+  Eigen::MatrixXd covariance;                 // of phi, scaled by the residual variance
+  bool covariance_ok = false;
+  double residual_sigma = 0;                  // [N m] sqrt(rss / (rows - params))
+  std::string termination, message;
+  int iterations = 0;
+  double initial_cost = 0, final_cost = 0, time_seconds = 0;
+  bool initial_projected = false;             // the initial guess violated the constraints
+};
+Estimate estimate_parameters(const Regression& r, const ParameterLayout& layout, const Eigen::VectorXd& initial,
+                             const EstimationOptions& options, const std::vector<bool>& identifiable);
+
+// Errors of phi on one log's regression.
+struct Metrics {
+  std::size_t samples = 0;
+  Eigen::VectorXd torque_rms;      // per joint, of the residual [N m]
+  Eigen::VectorXd measured_rms;    // per joint, of the measured (filtered) torque [N m]
+  double relative_error = 0;       // ||residual|| / ||tau|| over all joints
+};
+Metrics evaluate(const Regression& r, int joints, const Eigen::VectorXd& phi);
+
+// Makes a two-link theta strictly satisfy the constraints (used for infeasible initial guesses).
+Eigen::VectorXd project_two_link(const Eigen::VectorXd& theta);
+
+}  // namespace mrac::identify

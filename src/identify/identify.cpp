@@ -1,0 +1,280 @@
+#include "identify/identify.h"
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/error.h"
+#include "config/design.h"
+#include "robot/robot_model.h"
+
+namespace mrac::identify {
+
+namespace {
+
+using Json = nlohmann::json;
+
+Json vec(const Eigen::VectorXd& v) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);  // NaN and inf become null
+  return a;
+}
+
+// Per joint: the value of an optional per-joint parameter (0 when off) and its std (null when off).
+std::pair<Json, Json> per_joint(const std::vector<int>& index, const Eigen::VectorXd& phi, const Eigen::VectorXd& sd) {
+  Json v = Json::array(), s = Json::array();
+  for (int k : index) {
+    v.push_back(k >= 0 ? phi[k] : 0.0);
+    s.push_back(k >= 0 ? Json(sd[k]) : Json(nullptr));
+  }
+  return {v, s};
+}
+
+Json metrics_json(const Metrics& m, const std::string& file) {
+  Json j;
+  if (!file.empty()) j["file"] = file;
+  j["samples"] = m.samples;
+  j["torque_rms"] = vec(m.torque_rms);
+  j["measured_torque_rms"] = vec(m.measured_rms);
+  j["relative_torque_error"] = m.relative_error;
+  return j;
+}
+
+std::string fixed(double x, int digits) {
+  if (!std::isfinite(x)) return std::isnan(x) ? "-" : "inf";
+  std::ostringstream os;
+  os << std::setprecision(digits) << x;
+  return os.str();
+}
+
+std::string percent(double x) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(1) << 100 * x << " %";
+  return os.str();
+}
+
+std::string rms_cell(const Metrics& m) {
+  std::string s;
+  for (Eigen::Index j = 0; j < m.torque_rms.size(); ++j) {
+    std::ostringstream os;
+    os << std::fixed << std::setprecision(3) << m.torque_rms[j];
+    s += (j ? " / " : "") + os.str();
+  }
+  return s + ", " + percent(m.relative_error);
+}
+
+}  // namespace
+
+IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
+  const auto start = std::chrono::steady_clock::now();
+  IdentificationResult result;
+  const auto model = make_robot_model(design.robot);
+  const int n = model->dof(), p = model->num_parameters();
+  result.layout = make_layout(n, p, spec);
+  result.friction = spec.friction;
+  const ParameterLayout& layout = result.layout;
+  const int min_samples = std::max(10, layout.size);
+  auto load = [&](const LogSpec& s) {
+    LogFit fit;
+    try {
+      fit.log = load_log(s, spec.preprocess, n, min_samples);
+    } catch (const InputError& e) {
+      // Log errors name the file (and line, column); say which design entry pointed at it.
+      throw InputError(e.where(), e.rule() + " (log of " + design.source + ": " + s.json_path + ")");
+    }
+    fit.regression = build_regression(*model, layout, spec.friction, fit.log);
+    return fit;
+  };
+  for (const auto& s : spec.logs) result.identification.push_back(load(s));
+  for (const auto& s : spec.validation) result.validation.push_back(load(s));
+  result.preprocessing_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  std::vector<Regression> parts;
+  for (const auto& f : result.identification) parts.push_back(f.regression);
+  const Regression stacked = parts.size() == 1 ? parts.front() : stack(parts);
+
+  result.excitation = analyze_excitation(stacked.W, layout.names);
+  result.warnings = result.excitation.warnings;
+  result.ols = ordinary_least_squares(stacked);
+  Eigen::VectorXd initial;
+  if (spec.initial == "ols") {
+    initial = result.ols;
+    result.initial_source = "ols";
+  } else {
+    initial = make_phi(layout, design.robot.theta, design.robot.viscous, design.robot.coulomb, Eigen::VectorXd());
+    result.initial_source = "design";
+  }
+  EstimationOptions options;
+  options.loss = spec.loss;
+  options.loss_scale = spec.loss_scale;
+  options.constrain_two_link = spec.physical_constraints && design.robot.model == "two_link_planar";
+  options.max_iterations = spec.max_iterations;
+  result.estimate = estimate_parameters(stacked, layout, initial, options, result.excitation.identifiable);
+  const Estimate& est = result.estimate;
+  if (est.initial_projected)
+    result.warnings.push_back("the initial guess (" + result.initial_source +
+                              ") violated theta1, theta2 > 0, theta1 theta2 > theta3^2 and was moved inside");
+  if (!est.covariance_ok) result.warnings.push_back("the covariance could not be computed; theta_std is null");
+  if (est.termination != "CONVERGENCE")
+    result.warnings.push_back("the solver did not report convergence: " + est.termination + " (" + est.message + ")");
+  for (int k = 0; k < layout.size; ++k) {
+    const double v = est.phi[k], s = est.phi_std[k];
+    if (std::isfinite(s) && s > 0.5 * std::abs(v))
+      result.warnings.push_back("poorly determined: " + layout.names[static_cast<std::size_t>(k)] + " = " +
+                                format_number(v) + " with std " + format_number(s) + " (more than 50 % of its value)");
+  }
+  if (options.constrain_two_link) {
+    const double t1 = est.phi[0], t2 = est.phi[1], t3 = est.phi[2];
+    const double margin = (t1 * t2 - t3 * t3) / (t1 * t2);
+    if (margin < 1e-6)
+      result.warnings.push_back("the estimate is on the boundary of the physical set (theta1 theta2 - theta3^2 = " +
+                                format_number(t1 * t2 - t3 * t3) + "): the unconstrained fit is not physical");
+  }
+  for (const auto& group : {&layout.viscous, &layout.coulomb, &layout.armature})
+    for (int k : *group)
+      if (k >= 0 && est.phi[k] < 0)
+        result.warnings.push_back("negative (unphysical) estimate: " + layout.names[static_cast<std::size_t>(k)] +
+                                  " = " + format_number(est.phi[k]));
+
+  for (auto& f : result.identification) f.metrics = evaluate(f.regression, n, est.phi);
+  for (auto& f : result.validation) f.metrics = evaluate(f.regression, n, est.phi);
+  result.identification_stacked = evaluate(stacked, n, est.phi);
+
+  for (const auto& c : spec.compare) {
+    Comparison cmp;
+    cmp.name = c.name;
+    cmp.phi = make_phi(layout, c.theta, c.viscous, c.coulomb, c.armature);
+    for (int j = 0; j < n; ++j) {
+      const bool lost = (layout.viscous[j] < 0 && c.viscous[j] != 0) || (layout.coulomb[j] < 0 && c.coulomb[j] != 0) ||
+                        (layout.armature[j] < 0 && c.armature[j] != 0);
+      if (lost)
+        result.warnings.push_back("comparison \"" + c.name + "\": a friction or armature value of joint " +
+                                  std::to_string(j + 1) + " is ignored (that term is off in this model)");
+    }
+    for (const auto& f : result.identification) cmp.identification.push_back(evaluate(f.regression, n, cmp.phi));
+    for (const auto& f : result.validation) cmp.validation.push_back(evaluate(f.regression, n, cmp.phi));
+    cmp.identification_stacked = evaluate(stacked, n, cmp.phi);
+    result.comparisons.push_back(cmp);
+  }
+  return result;
+}
+
+std::string result_to_json(const Design& design, const IdentifySpec& spec, const IdentificationResult& r) {
+  const auto& l = r.layout;
+  const auto& e = r.estimate;
+  Json j;
+  j["design"] = design.source;
+  j["robot"] = {{"model", design.robot.model}, {"gravity", design.robot.gravity}, {"q1_offset", design.robot.q1_offset}};
+  j["parameters"] = l.names;
+  j["theta"] = vec(e.phi.head(l.theta_count));
+  j["theta_std"] = vec(e.phi_std.head(l.theta_count));
+  auto [fv, fv_std] = per_joint(l.viscous, e.phi, e.phi_std);
+  auto [fc, fc_std] = per_joint(l.coulomb, e.phi, e.phi_std);
+  auto [ia, ia_std] = per_joint(l.armature, e.phi, e.phi_std);
+  j["friction"] = {{"viscous", fv},
+                   {"viscous_std", fv_std},
+                   {"coulomb", fc},
+                   {"coulomb_std", fc_std},
+                   {"smooth_sign", spec.friction.smooth_sign},
+                   {"velocity_scale", spec.friction.velocity_scale}};
+  j["armature"] = {{"inertia", ia}, {"inertia_std", ia_std}};
+  j["phi"] = vec(e.phi);
+  j["phi_std"] = vec(e.phi_std);
+  j["covariance"] = Json::array();
+  for (Eigen::Index i = 0; i < e.covariance.rows(); ++i) j["covariance"].push_back(vec(e.covariance.row(i).transpose()));
+  j["residual_std"] = e.residual_sigma;
+  j["torque_rms"] = vec(r.identification_stacked.torque_rms);
+  j["relative_torque_error"] = r.identification_stacked.relative_error;
+  Json logs = Json::array();
+  for (const auto& f : r.identification) logs.push_back(metrics_json(f.metrics, f.log.file));
+  j["identification"] = {{"logs", logs}, {"stacked", metrics_json(r.identification_stacked, "")}};
+  Json val = Json::array();
+  for (const auto& f : r.validation) val.push_back(metrics_json(f.metrics, f.log.file));
+  j["validation"] = val;
+  j["condition_number"] = r.excitation.condition_number;  // null when rank deficient (infinite)
+  j["rank"] = r.excitation.rank;
+  j["singular_values"] = vec(r.excitation.singular_values);
+  j["warnings"] = r.warnings;
+  j["initial"] = {{"source", r.initial_source}, {"phi", vec(e.phi_initial)}};
+  j["ols"] = vec(r.ols);
+  j["solver"] = {{"termination", e.termination},
+                 {"message", e.message},
+                 {"iterations", e.iterations},
+                 {"initial_cost", e.initial_cost},
+                 {"final_cost", e.final_cost},
+                 {"time_seconds", e.time_seconds},
+                 {"preprocessing_seconds", r.preprocessing_seconds},
+                 {"loss", spec.loss},
+                 {"loss_scale", spec.loss == "none" ? Json(nullptr) : Json(spec.loss_scale)},
+                 {"physical_constraints", spec.physical_constraints}};
+  Json cmps = Json::array();
+  for (const auto& c : r.comparisons) {
+    Json cj;
+    cj["name"] = c.name;
+    cj["phi"] = vec(c.phi);
+    Json a = Json::array(), b = Json::array();
+    for (std::size_t i = 0; i < c.identification.size(); ++i)
+      a.push_back(metrics_json(c.identification[i], r.identification[i].log.file));
+    for (std::size_t i = 0; i < c.validation.size(); ++i)
+      b.push_back(metrics_json(c.validation[i], r.validation[i].log.file));
+    cj["identification"] = a;
+    cj["validation"] = b;
+    cmps.push_back(cj);
+  }
+  j["comparisons"] = cmps;
+  return j.dump(2) + "\n";
+}
+
+std::string result_report(const Design& design, const IdentifySpec& spec, const IdentificationResult& r) {
+  const auto& l = r.layout;
+  const auto& e = r.estimate;
+  std::ostringstream os;
+  os << "# Identification report\n\n";
+  os << "Design: `" << design.source << "`. Model: " << design.robot.model << " (" << l.size << " parameters: "
+     << l.theta_count << " rigid-body";
+  int fv = 0, fc = 0, ia = 0;
+  for (int j = 0; j < l.joints; ++j) fv += l.viscous[j] >= 0, fc += l.coulomb[j] >= 0, ia += l.armature[j] >= 0;
+  os << ", " << fv << " viscous, " << fc << " Coulomb (" << spec.friction.smooth_sign << ", v0 = "
+     << spec.friction.velocity_scale << " rad/s), " << ia << " armature). Loss: " << spec.loss;
+  if (spec.loss != "none") os << " (scale " << spec.loss_scale << " N m)";
+  os << ". Initial guess: " << r.initial_source << ".\n\n";
+  const auto& pre = spec.preprocess;
+  os << "Pre-processing: ";
+  os << (pre.resample_dt > 0 ? "resampled to " + format_number(pre.resample_dt) + " s" : std::string("as logged"));
+  if (pre.filter.enabled)
+    os << "; Butterworth order " << pre.filter.order << ", cutoff " << pre.filter.cutoff << " Hz, forward-backward on q"
+       << (pre.filter.torque ? " and tau" : "");
+  os << "; central differences; trim " << pre.trim << " s; decimate " << pre.decimate << ".\n\n";
+  os << "## Parameters\n\n| parameter | estimate | std | OLS | initial |\n|---|---|---|---|---|\n";
+  for (int k = 0; k < l.size; ++k)
+    os << "| " << l.names[static_cast<std::size_t>(k)] << " | " << fixed(e.phi[k], 6) << " | " << fixed(e.phi_std[k], 3)
+       << " | " << fixed(r.ols[k], 6) << " | " << fixed(e.phi_initial[k], 6) << " |\n";
+  os << "\nRegressor (column-scaled): rank " << r.excitation.rank << " of " << l.size << ", condition number "
+     << fixed(r.excitation.condition_number, 4) << ". Residual std " << fixed(e.residual_sigma, 4) << " N m.\n\n";
+  os << "Solver: " << e.termination << " after " << e.iterations << " iterations, cost " << fixed(e.initial_cost, 6)
+     << " -> " << fixed(e.final_cost, 6) << ", " << fixed(e.time_seconds, 3) << " s.\n\n";
+  os << "## Torque errors\n\nEach cell: residual RMS per joint [N m], then ||residual|| / ||tau||.\n\n";
+  os << "| log | role | measured RMS | identified |";
+  for (const auto& c : r.comparisons) os << " " << c.name << " |";
+  os << "\n|---|---|---|---|";
+  for (std::size_t i = 0; i < r.comparisons.size(); ++i) os << "---|";
+  os << "\n";
+  auto row = [&](const LogFit& f, const std::string& role, std::size_t i, bool validation) {
+    std::ostringstream m;
+    for (Eigen::Index j = 0; j < f.metrics.measured_rms.size(); ++j)
+      m << (j ? " / " : "") << std::fixed << std::setprecision(3) << f.metrics.measured_rms[j];
+    os << "| " << f.log.name << " | " << role << " | " << m.str() << " | " << rms_cell(f.metrics) << " |";
+    for (const auto& c : r.comparisons) os << " " << rms_cell(validation ? c.validation[i] : c.identification[i]) << " |";
+    os << "\n";
+  };
+  for (std::size_t i = 0; i < r.identification.size(); ++i) row(r.identification[i], "identification", i, false);
+  for (std::size_t i = 0; i < r.validation.size(); ++i) row(r.validation[i], "validation", i, true);
+  os << "\n## Warnings\n\n";
+  if (r.warnings.empty()) os << "None.\n";
+  for (const auto& w : r.warnings) os << "- " << w << "\n";
+  return os.str();
+}
+
+}  // namespace mrac::identify

@@ -1,0 +1,51 @@
+// The identification stage as a library call: logs in, estimate and its diagnostics out.
+// run_identify_command (identify_command.h) wraps it with file outputs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "identify/estimator.h"
+#include "identify/identify_spec.h"
+#include "identify/log_data.h"
+
+namespace mrac {
+struct Design;
+}
+
+namespace mrac::identify {
+
+struct LogFit {
+  ProcessedLog log;
+  Regression regression;
+  Metrics metrics;   // of the identified parameters
+};
+
+struct Comparison {
+  std::string name;
+  Eigen::VectorXd phi;
+  std::vector<Metrics> identification, validation;  // per log
+  Metrics identification_stacked;
+};
+
+struct IdentificationResult {
+  ParameterLayout layout;
+  FrictionModel friction;
+  std::vector<LogFit> identification, validation;
+  Metrics identification_stacked;
+  Excitation excitation;
+  Eigen::VectorXd ols;            // ordinary least squares on the stacked logs
+  std::string initial_source;     // "design" or "ols"
+  Estimate estimate;
+  std::vector<Comparison> comparisons;
+  std::vector<std::string> warnings;
+  double preprocessing_seconds = 0;
+};
+
+IdentificationResult identify(const Design& design, const IdentifySpec& spec);
+
+// identified.json and report.md contents.
+std::string result_to_json(const Design& design, const IdentifySpec& spec, const IdentificationResult& result);
+std::string result_report(const Design& design, const IdentifySpec& spec, const IdentificationResult& result);
+
+}  // namespace mrac::identify

@@ -1,0 +1,124 @@
+#include "identify/identify_command.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "config/design.h"
+#include "identify/identify.h"
+#include "io/csv.h"
+#include "io/output_dir.h"
+
+namespace mrac {
+
+namespace {
+
+using identify::IdentificationResult;
+using identify::LogFit;
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out.flush()) throw std::runtime_error("cannot write " + path.string());
+}
+
+// fit.csv: one row per sample of every log (identification logs first, then validation logs);
+// `log` is the 0-based position in that order.
+void write_fit_csv(const std::filesystem::path& path, const IdentificationResult& r) {
+  const int n = r.layout.joints;
+  std::vector<std::string> header{"log", "t"};
+  for (int j = 1; j <= n; ++j) {
+    header.push_back("tau_measured" + std::to_string(j));
+    header.push_back("tau_predicted" + std::to_string(j));
+    header.push_back("residual" + std::to_string(j));
+  }
+  CsvWriter out(path.string(), header);
+  std::vector<double> row(header.size());
+  int index = 0;
+  auto emit = [&](const LogFit& f) {
+    const Eigen::VectorXd predicted = f.regression.W * r.estimate.phi;
+    for (Eigen::Index i = 0; i < f.log.t.size(); ++i) {
+      row[0] = index;
+      row[1] = f.log.t[i];
+      for (int j = 0; j < n; ++j) {
+        const double m = f.regression.y[i * n + j], p = predicted[i * n + j];
+        row[2 + 3 * j] = m;
+        row[3 + 3 * j] = p;
+        row[4 + 3 * j] = m - p;
+      }
+      out.row(row.data(), row.size());
+    }
+    ++index;
+  };
+  for (const auto& f : r.identification) emit(f);
+  for (const auto& f : r.validation) emit(f);
+  out.close();
+}
+
+bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+// Per log: fit_<k>_<name>.{png,svg} (measured vs predicted per joint) and
+// residual_<k>_<name>.{png,svg}.
+void write_plots(const std::filesystem::path& dir, const IdentificationResult& r) {
+  const int n = r.layout.joints;
+  std::ostringstream gp;
+  gp << "set datafile separator ','\nset key top right\nset grid\n";
+  std::vector<std::pair<std::string, std::string>> logs;
+  for (const auto& f : r.identification) logs.emplace_back(f.log.name, "identification");
+  for (const auto& f : r.validation) logs.emplace_back(f.log.name, "validation");
+  const std::string csv = (dir / "fit.csv").string();
+  for (std::size_t k = 0; k < logs.size(); ++k) {
+    const std::string stem = std::to_string(k) + "_" + logs[k].first;
+    for (const std::string kind : {"fit", "residual"}) {
+      for (const std::string format : {"png", "svg"}) {
+        if (format == "png") gp << "set terminal pngcairo size 1200," << 300 * n << "\n";
+        else gp << "set terminal svg size 1200," << 300 * n << "\n";
+        gp << "set output '" << (dir / (kind + "_" + stem + "." + format)).string() << "'\n";
+        gp << "set multiplot layout " << n << ",1 title '" << logs[k].first << " (" << logs[k].second << "): "
+           << (kind == "fit" ? "measured vs predicted torque" : "torque residual") << "' noenhanced\n";
+        for (int j = 1; j <= n; ++j) {
+          const int meas = 3 + 3 * (j - 1), pred = meas + 1, res = meas + 2;
+          gp << "set xlabel 't [s]'\nset ylabel 'joint " << j << " [N m]'\n";
+          if (kind == "fit")
+            gp << "plot '" << csv << "' every ::1 using 2:(($1==" << k << ")?$" << meas
+               << ":1/0) with lines lw 1 title 'measured', '' every ::1 using 2:(($1==" << k << ")?$" << pred
+               << ":1/0) with lines lw 1 title 'predicted'\n";
+          else
+            gp << "plot '" << csv << "' every ::1 using 2:(($1==" << k << ")?$" << res
+               << ":1/0) with lines lw 1 title 'residual'\n";
+        }
+        gp << "unset multiplot\nset output\n";
+      }
+    }
+  }
+  const auto script = dir / "plots.gp";
+  write_text(script, gp.str());
+  const std::string cmd = "gnuplot '" + script.string() + "' >/dev/null 2>'" + (dir / "gnuplot.log").string() + "'";
+  if (std::system(cmd.c_str()) != 0)
+    std::cerr << "mrac identify: note: gnuplot failed (see gnuplot.log); the data are in fit.csv\n";
+  else
+    std::filesystem::remove(dir / "gnuplot.log");
+}
+
+}  // namespace
+
+int run_identify_command(const std::string& design_path, const std::string& out_dir) {
+  const Design design = load_design(design_path);
+  const identify::IdentifySpec spec = identify::read_identify_spec(design);
+  const IdentificationResult result = identify::identify(design, spec);
+  StagedDirectory out(out_dir);
+  write_text(out.file("identified.json"), identify::result_to_json(design, spec, result));
+  write_text(out.file("report.md"), identify::result_report(design, spec, result));
+  write_fit_csv(out.file("fit.csv"), result);
+  if (spec.plots) {
+    if (gnuplot_available()) write_plots(out.staging(), result);
+    else std::cerr << "mrac identify: note: gnuplot is not on PATH; no plots written (the data are in fit.csv)\n";
+  }
+  out.commit();
+  for (const auto& w : result.warnings) std::cerr << "mrac identify: warning: " << w << "\n";
+  return 0;
+}
+
+}  // namespace mrac

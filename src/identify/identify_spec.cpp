@@ -1,0 +1,262 @@
+#include "identify/identify_spec.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <numbers>
+
+#include "common/error.h"
+#include "config/design.h"
+#include "config/json_reader.h"
+
+namespace mrac::identify {
+
+namespace {
+
+using config::Json;
+using config::Node;
+using config::ObjectReader;
+using config::require;
+
+double positive(const Node& node) {
+  const double x = node.number();
+  require(x > 0, node.path(), "must be > 0 (got " + format_number(x) + ")");
+  return x;
+}
+
+double non_negative(const Node& node) {
+  const double x = node.number();
+  require(x >= 0, node.path(), "must be >= 0 (got " + format_number(x) + ")");
+  return x;
+}
+
+// true/false for all joints, or one boolean per joint.
+std::vector<bool> per_joint_flags(const Node& node, int n) {
+  if (node.json().is_boolean()) return std::vector<bool>(static_cast<std::size_t>(n), node.boolean());
+  require(node.json().is_array(), node.path(),
+          "must be true, false or an array of " + std::to_string(n) + " booleans, one per joint (got " +
+              node.type_name() + ")");
+  const auto items = node.elements();
+  require(static_cast<int>(items.size()) == n, node.path(),
+          "must have " + std::to_string(n) + " booleans, one per joint (got " + std::to_string(items.size()) + ")");
+  std::vector<bool> out;
+  for (const auto& item : items) out.push_back(item.boolean());
+  return out;
+}
+
+std::vector<std::string> column_names(const Node& node, int n) {
+  require(node.json().is_array(), node.path(),
+          "must be an array of " + std::to_string(n) + " column names, one per joint (got " + node.type_name() + ")");
+  const auto items = node.elements();
+  require(static_cast<int>(items.size()) == n, node.path(),
+          "must name " + std::to_string(n) + " columns, one per joint (got " + std::to_string(items.size()) + ")");
+  std::vector<std::string> out;
+  for (const auto& item : items) {
+    out.push_back(item.string());
+    require(!out.back().empty(), item.path(), "must be a non-empty column name");
+  }
+  return out;
+}
+
+std::string resolve_path(const std::string& given, const std::string& json_path, const std::string& directory) {
+  require(!given.empty(), json_path, "must be a non-empty file name");
+  const std::filesystem::path p(expand_environment(given, json_path));
+  if (p.is_absolute()) return p.lexically_normal().string();
+  return (std::filesystem::path(directory) / p).lexically_normal().string();
+}
+
+LogSpec read_log(const Node& node, int n, const std::string& directory) {
+  ObjectReader r(node);
+  LogSpec log;
+  log.json_path = node.path();
+  log.file = resolve_path(r.string("file"), r.child_path("file"), directory);
+  {
+    ObjectReader c(r.at("columns"));
+    log.t = c.string("t");
+    require(!log.t.empty(), c.child_path("t"), "must be a non-empty column name");
+    log.q = column_names(c.at("q"), n);
+    log.tau = column_names(c.at("tau"), n);
+    if (auto qd = c.find("qdot")) log.qdot = column_names(*qd, n);
+    if (auto qdd = c.find("qddot")) log.qddot = column_names(*qdd, n);
+    c.finish();
+  }
+  log.sign = Eigen::VectorXd::Ones(n);
+  if (auto s = r.find("sign")) {
+    log.sign = s->vector_or_scalar(n);
+    for (int j = 0; j < n; ++j)
+      require(log.sign[j] == 1 || log.sign[j] == -1, s->path() + (s->json().is_array() ? "[" + std::to_string(j) + "]" : ""),
+              "must be 1 or -1 (got " + format_number(log.sign[j]) + ")");
+  }
+  log.offset = Eigen::VectorXd::Zero(n);
+  if (auto o = r.find("offset")) log.offset = o->vector_or_scalar(n);
+  r.finish();
+  return log;
+}
+
+std::vector<LogSpec> read_logs(const Node& node, int n, const std::string& directory) {
+  std::vector<LogSpec> out;
+  if (node.json().is_array()) {
+    const auto items = node.elements();
+    require(!items.empty(), node.path(), "must be a log object or a non-empty array of them");
+    for (const auto& item : items) out.push_back(read_log(item, n, directory));
+  } else {
+    out.push_back(read_log(node, n, directory));
+  }
+  return out;
+}
+
+PreprocessSpec read_preprocess(const Node& node) {
+  ObjectReader r(node);
+  PreprocessSpec p;
+  if (auto x = r.find("resample_dt")) p.resample_dt = positive(*x);
+  if (auto f = r.find("filter")) {
+    ObjectReader fr(*f);
+    p.filter.enabled = true;
+    const std::string type = fr.string("type", "butterworth");
+    require(type == "butterworth", fr.child_path("type"), "must be \"butterworth\" (got \"" + type + "\")");
+    p.filter.order = fr.at("order").integer();
+    require(p.filter.order >= 1 && p.filter.order <= 12, fr.child_path("order"), "must be between 1 and 12");
+    p.filter.cutoff = positive(fr.at("cutoff"));
+    if (auto t = fr.find("torque")) p.filter.torque = t->boolean();
+    fr.finish();
+  }
+  if (auto x = r.find("trim")) p.trim = non_negative(*x);
+  if (auto x = r.find("decimate")) {
+    p.decimate = x->integer();
+    require(p.decimate >= 1, x->path(), "must be a whole number >= 1");
+  }
+  r.finish();
+  return p;
+}
+
+FrictionModel read_friction(const Node& node, int n) {
+  ObjectReader r(node);
+  FrictionModel f;
+  f.viscous = r.has("viscous") ? per_joint_flags(r.at("viscous"), n) : std::vector<bool>(n, false);
+  f.coulomb = r.has("coulomb") ? per_joint_flags(r.at("coulomb"), n) : std::vector<bool>(n, false);
+  if (auto s = r.find("smooth_sign")) {
+    f.smooth_sign = s->string();
+    if (f.smooth_sign == "atan100") {  // the data publisher's (2/pi) atan(100 v)
+      f.smooth_sign = "atan";
+      f.velocity_scale = 0.01;
+      require(!r.has("velocity_scale"), r.child_path("velocity_scale"),
+              "\"atan100\" fixes the velocity scale at 0.01 rad/s; use \"atan\" to choose it");
+    }
+    require(f.smooth_sign == "atan" || f.smooth_sign == "tanh", s->path(),
+            "must be \"atan\", \"atan100\" or \"tanh\" (got \"" + f.smooth_sign + "\")");
+  }
+  if (auto v = r.find("velocity_scale")) f.velocity_scale = positive(*v);
+  r.finish();
+  return f;
+}
+
+Eigen::VectorXd optional_vector(ObjectReader& r, const std::string& key, int n) {
+  if (auto v = r.find(key)) return v->vector_or_scalar(n);
+  return Eigen::VectorXd::Zero(n);
+}
+
+IdentifySpec read_spec(const Node& node, const Design& design) {
+  ObjectReader r(node);
+  IdentifySpec s;
+  const int n = design.robot.joints;
+  const int p = static_cast<int>(design.robot.theta.size());
+  s.logs = read_logs(r.at("log"), n, design.directory);
+  if (auto v = r.find("validation")) s.validation = read_logs(*v, n, design.directory);
+  if (auto pre = r.find("preprocess")) s.preprocess = read_preprocess(*pre);
+  s.friction.viscous.assign(n, false);
+  s.friction.coulomb.assign(n, false);
+  if (auto f = r.find("friction")) s.friction = read_friction(*f, n);
+  s.armature.assign(n, false);
+  if (auto a = r.find("armature")) s.armature = per_joint_flags(*a, n);
+  if (auto l = r.find("loss")) {
+    if (l->json().is_string()) {
+      s.loss = l->string();
+      require(s.loss == "none", l->path(),
+              "must be \"none\" or an object {\"type\": \"huber\" | \"cauchy\", \"scale\": N m} (got \"" + s.loss + "\")");
+    } else {
+      ObjectReader lr(*l);
+      s.loss = lr.string("type");
+      require(s.loss == "none" || s.loss == "huber" || s.loss == "cauchy", lr.child_path("type"),
+              "must be \"none\", \"huber\" or \"cauchy\" (got \"" + s.loss + "\")");
+      if (s.loss != "none") s.loss_scale = positive(lr.at("scale"));
+      lr.finish();
+    }
+  }
+  s.initial = r.string("initial", "design");
+  require(s.initial == "design" || s.initial == "ols", r.child_path("initial"),
+          "must be \"design\" (robot.theta) or \"ols\" (ordinary least squares) (got \"" + s.initial + "\")");
+  if (s.initial == "design")
+    require(p > 0, r.child_path("initial"), "\"design\" needs robot.theta; use \"ols\"");
+  if (auto c = r.find("physical_constraints")) s.physical_constraints = c->boolean();
+  if (auto m = r.find("max_iterations")) {
+    s.max_iterations = m->integer();
+    require(s.max_iterations >= 1, m->path(), "must be >= 1");
+  }
+  if (auto pl = r.find("plots")) s.plots = pl->boolean();
+  if (auto c = r.find("compare")) {
+    for (const auto& item : c->elements()) {
+      ObjectReader cr(item);
+      ComparisonSpec cmp;
+      cmp.name = cr.string("name");
+      cmp.theta = cr.at("theta").vector(p);
+      cmp.viscous = optional_vector(cr, "viscous", n);
+      cmp.coulomb = optional_vector(cr, "coulomb", n);
+      cmp.armature = optional_vector(cr, "armature", n);
+      cr.finish();
+      s.compare.push_back(cmp);
+    }
+  }
+  r.finish();
+  return s;
+}
+
+}  // namespace
+
+double FrictionModel::sign(double v) const {
+  if (smooth_sign == "tanh") return std::tanh(v / velocity_scale);
+  return 2 / std::numbers::pi * std::atan(v / velocity_scale);
+}
+
+std::string expand_environment(const std::string& text, const std::string& json_path) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto start = text.find("${", i);
+    if (start == std::string::npos) {
+      out += text.substr(i);
+      break;
+    }
+    out += text.substr(i, start - i);
+    const auto end = text.find('}', start);
+    require(end != std::string::npos, json_path, "unterminated \"${\" in \"" + text + "\"");
+    const std::string inner = text.substr(start + 2, end - start - 2);
+    const auto dash = inner.find(":-");
+    const std::string name = inner.substr(0, dash);
+    require(!name.empty(), json_path, "empty variable name in \"" + text + "\"");
+    const char* value = std::getenv(name.c_str());
+    if (value && *value) {
+      // A relative value is taken relative to the current directory, not the design file.
+      std::string v = value;
+      if (start == 0 && std::filesystem::path(v).is_relative()) v = std::filesystem::absolute(v).string();
+      out += v;
+    } else {
+      require(dash != std::string::npos, json_path,
+              "environment variable " + name + " is not set (and \"${" + name + ":-default}\" gives no default)");
+      out += inner.substr(dash + 2);
+    }
+    i = end + 1;
+  }
+  return out;
+}
+
+IdentifySpec read_identify_spec(const Design& design) {
+  if (design.identify_json.empty()) fail(design.source + ": identify", "is required for identification but missing");
+  const Json document = config::parse_json_text(design.identify_json, design.source);
+  try {
+    return read_spec(Node(document, "identify"), design);
+  } catch (const InputError& e) {
+    throw InputError(design.source + ": " + e.where(), e.rule());
+  }
+}
+
+}  // namespace mrac::identify

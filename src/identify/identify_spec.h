@@ -1,0 +1,72 @@
+// The `identify` section of a design file, read strictly (docs/identification.md has the schema).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace mrac {
+struct Design;
+}
+
+namespace mrac::identify {
+
+// One CSV log and how its columns map onto the model's q, qdot, qddot and tau (per joint).
+struct LogSpec {
+  std::string file;         // resolved path (relative to the design file; ${VAR} expanded)
+  std::string json_path;    // "identify.log[0]", for messages
+  std::string t;            // time column [s]
+  std::vector<std::string> q, tau, qdot, qddot;  // qdot, qddot: empty when not given
+  Eigen::VectorXd sign;     // +-1 per joint: q_model = sign q_log + offset, qdot, qddot, tau likewise
+  Eigen::VectorXd offset;   // [rad] per joint
+};
+
+struct FilterSpec {
+  bool enabled = false;
+  int order = 4;
+  double cutoff = 0;        // [Hz]
+  bool torque = true;       // the same filter on the torque
+};
+
+struct PreprocessSpec {
+  double resample_dt = 0;   // [s] 0: no resampling (then the time stamps must be even)
+  FilterSpec filter;
+  double trim = 0;          // [s] dropped at both ends after filtering and differentiation
+  int decimate = 1;         // keep every k-th sample (after trimming)
+};
+
+struct FrictionModel {
+  std::vector<bool> viscous, coulomb;  // per joint
+  std::string smooth_sign = "atan";    // "atan": (2/pi) atan(v / v0); "tanh": tanh(v / v0)
+  double velocity_scale = 0.01;        // v0 [rad/s]
+  double sign(double v) const;
+};
+
+// A parameter set evaluated on every log beside the identified one (e.g. a published model).
+struct ComparisonSpec {
+  std::string name;
+  Eigen::VectorXd theta, viscous, coulomb, armature;  // per joint; zeros when not given
+};
+
+struct IdentifySpec {
+  std::vector<LogSpec> logs, validation;
+  PreprocessSpec preprocess;
+  FrictionModel friction;
+  std::vector<bool> armature;          // per joint
+  std::string loss = "none";           // "none", "huber", "cauchy"
+  double loss_scale = 1;               // [N m]
+  std::string initial = "design";      // "design" (robot.theta) or "ols"
+  bool physical_constraints = true;    // two-link arm: theta1, theta2 > 0, theta1 theta2 > theta3^2
+  int max_iterations = 100;
+  bool plots = true;
+  std::vector<ComparisonSpec> compare;
+};
+
+// Reads design.identify_json. Errors: InputError "<design file>: identify.<path>: <rule>".
+IdentifySpec read_identify_spec(const Design& design);
+
+// Expands "${NAME}" and "${NAME:-default}" in a path; an unset NAME without default is an
+// InputError at json_path.
+std::string expand_environment(const std::string& text, const std::string& json_path);
+
+}  // namespace mrac::identify

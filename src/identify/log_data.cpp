@@ -1,0 +1,152 @@
+#include "identify/log_data.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "common/error.h"
+#include "identify/signal.h"
+#include "io/csv.h"
+
+namespace mrac::identify {
+
+namespace {
+
+std::size_t header_line(const CsvTable& table) { return table.lines.empty() ? 1 : table.lines.front() - 1; }
+
+Eigen::VectorXd column(const CsvTable& table, const std::string& name, const std::string& mapped_by) {
+  if (!table.has(name)) {
+    std::string list;
+    for (const auto& h : table.header) list += (list.empty() ? "" : ", ") + h;
+    fail(table.source + ":" + std::to_string(header_line(table)),
+         "missing column \"" + name + "\" (named by " + mapped_by + "; the header has: " + list + ")");
+  }
+  const auto& c = table.column(name);
+  return Eigen::Map<const Eigen::VectorXd>(c.data(), static_cast<Eigen::Index>(c.size()));
+}
+
+Eigen::MatrixXd columns(const CsvTable& table, const std::vector<std::string>& names, const std::string& mapped_by) {
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(table.rows()), static_cast<Eigen::Index>(names.size()));
+  for (std::size_t j = 0; j < names.size(); ++j)
+    m.col(static_cast<Eigen::Index>(j)) = column(table, names[j], mapped_by + "[" + std::to_string(j) + "]");
+  return m;
+}
+
+Eigen::MatrixXd resample(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, const Eigen::VectorXd& grid) {
+  Eigen::MatrixXd out(grid.size(), x.cols());
+  for (Eigen::Index j = 0; j < x.cols(); ++j) out.col(j) = interpolate_linear(t, x.col(j), grid);
+  return out;
+}
+
+Eigen::MatrixXd filter_columns(const std::vector<Biquad>& sos, const Eigen::MatrixXd& x) {
+  Eigen::MatrixXd out(x.rows(), x.cols());
+  for (Eigen::Index j = 0; j < x.cols(); ++j) out.col(j) = filtfilt(sos, x.col(j));
+  return out;
+}
+
+Eigen::MatrixXd differentiate(const Eigen::MatrixXd& x, double h) {
+  Eigen::MatrixXd out(x.rows(), x.cols());
+  for (Eigen::Index j = 0; j < x.cols(); ++j) out.col(j) = central_difference(x.col(j), h);
+  return out;
+}
+
+Eigen::MatrixXd select_rows(const Eigen::MatrixXd& x, const std::vector<Eigen::Index>& rows) {
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(rows.size()), x.cols());
+  for (std::size_t i = 0; i < rows.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = x.row(rows[i]);
+  return out;
+}
+
+}  // namespace
+
+ProcessedLog load_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int min_samples) {
+  const CsvTable table = read_csv(spec.file);
+  const std::string cols = spec.json_path + ".columns";
+  ProcessedLog log;
+  log.file = spec.file;
+  log.name = std::filesystem::path(spec.file).stem().string();
+  log.raw_rows = table.rows();
+  Eigen::VectorXd t = column(table, spec.t, cols + ".t");
+  Eigen::MatrixXd q = columns(table, spec.q, cols + ".q");
+  Eigen::MatrixXd tau = columns(table, spec.tau, cols + ".tau");
+  const bool has_qd = !spec.qdot.empty(), has_qdd = !spec.qddot.empty();
+  Eigen::MatrixXd qd = has_qd ? columns(table, spec.qdot, cols + ".qdot") : Eigen::MatrixXd();
+  Eigen::MatrixXd qdd = has_qdd ? columns(table, spec.qddot, cols + ".qddot") : Eigen::MatrixXd();
+  require_strictly_increasing(table, spec.t);
+  if (table.rows() < 3)
+    fail(spec.file, "too few samples: " + std::to_string(table.rows()) + " data rows (at least " +
+                        std::to_string(std::max(3, min_samples)) + " are needed)");
+
+  // Joint conventions: q_model = sign q_log + offset; derivatives and torque take the sign.
+  for (int j = 0; j < joints; ++j) {
+    q.col(j) = spec.sign[j] * q.col(j).array() + spec.offset[j];
+    tau.col(j) *= spec.sign[j];
+    if (has_qd) qd.col(j) *= spec.sign[j];
+    if (has_qdd) qdd.col(j) *= spec.sign[j];
+  }
+
+  const Eigen::Index rows = t.size();
+  const bool needs_even = pre.filter.enabled || !has_qd || !has_qdd;
+  if (pre.resample_dt > 0) {
+    const double span = t[rows - 1] - t[0];
+    const Eigen::Index n = static_cast<Eigen::Index>(std::floor(span / pre.resample_dt * (1 + 1e-12))) + 1;
+    if (n < 3) fail(spec.file, "too few samples: the log spans " + format_number(span) + " s, less than 2 resample_dt");
+    Eigen::VectorXd grid = t[0] + pre.resample_dt * Eigen::VectorXd::LinSpaced(n, 0, static_cast<double>(n - 1)).array();
+    q = resample(t, q, grid);
+    tau = resample(t, tau, grid);
+    if (has_qd) qd = resample(t, qd, grid);
+    if (has_qdd) qdd = resample(t, qdd, grid);
+    t = grid;
+    log.dt = pre.resample_dt;
+  } else {
+    const double mean = (t[rows - 1] - t[0]) / static_cast<double>(rows - 1);
+    log.dt = mean;
+    if (needs_even) {
+      for (Eigen::Index i = 1; i < rows; ++i) {
+        const double step = t[i] - t[i - 1];
+        if (std::abs(step - mean) > 0.01 * mean)
+          fail(spec.file + ":" + std::to_string(table.lines[static_cast<std::size_t>(i)]) + ":" +
+                   std::to_string(table.index(spec.t) + 1),
+               "uneven time step " + format_number(step) + " s (mean " + format_number(mean) +
+                   " s, tolerance 1 %): filtering and differentiation need a uniform grid; set "
+                   "identify.preprocess.resample_dt");
+      }
+    } else {
+      log.dt = 0;
+    }
+  }
+
+  if (pre.filter.enabled) {
+    const double fs = 1 / log.dt;
+    if (!(pre.filter.cutoff < 0.5 * fs))
+      fail(spec.file, "the filter cutoff " + format_number(pre.filter.cutoff) + " Hz is not below the Nyquist frequency " +
+                          format_number(0.5 * fs) + " Hz of this log");
+    const auto sos = butterworth_lowpass(pre.filter.order, pre.filter.cutoff, fs);
+    q = filter_columns(sos, q);
+    if (pre.filter.torque) tau = filter_columns(sos, tau);
+    if (has_qd) qd = filter_columns(sos, qd);
+    if (has_qdd) qdd = filter_columns(sos, qdd);
+  }
+  if (!has_qd) qd = differentiate(q, log.dt);
+  if (!has_qdd) qdd = differentiate(qd, log.dt);
+
+  std::vector<Eigen::Index> keep;
+  const double lo = t[0] + pre.trim, hi = t[t.size() - 1] - pre.trim;
+  int counter = 0;
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    if (t[i] < lo - 1e-9 * std::abs(lo) || t[i] > hi + 1e-9 * std::abs(hi)) continue;
+    if (counter++ % pre.decimate == 0) keep.push_back(i);
+  }
+  if (static_cast<int>(keep.size()) < min_samples)
+    fail(spec.file, "too few samples: " + std::to_string(keep.size()) + " remain after resampling, trimming and decimation (" +
+                        std::to_string(table.rows()) + " data rows; at least " + std::to_string(min_samples) +
+                        " are needed)");
+  Eigen::VectorXd tk(static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t i = 0; i < keep.size(); ++i) tk[static_cast<Eigen::Index>(i)] = t[keep[i]];
+  log.t = tk;
+  log.q = select_rows(q, keep);
+  log.qd = select_rows(qd, keep);
+  log.qdd = select_rows(qdd, keep);
+  log.tau = select_rows(tau, keep);
+  return log;
+}
+
+}  // namespace mrac::identify

@@ -1,0 +1,132 @@
+// Bad logs and bad identify sections are refused with a message that names the place.
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "config/design.h"
+#include "identify/identify.h"
+#include "identify/synthetic_log.h"
+#include "test_util.h"
+
+namespace mrac::testing {
+namespace {
+
+const char* kLog = R"("log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}})";
+
+// Runs the identification and returns the InputError's message ("" when none was thrown).
+std::string error_of(const std::string& dir, const std::string& body) {
+  try {
+    SyntheticArm arm;
+    const Design design = parse_design(synthetic_design(arm.theta, body), dir + "/design.json", dir);
+    identify::identify(design, identify::read_identify_spec(design));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string good_log_text(int rows, double dt = 0.01) {
+  std::string s = "time,pos1,pos2,tau1,tau2\n";
+  for (int i = 0; i < rows; ++i) {
+    const double t = i * dt;
+    s += std::to_string(t) + "," + std::to_string(std::sin(t)) + "," + std::to_string(std::cos(2 * t)) + ",1,2\n";
+  }
+  return s;
+}
+
+class IdentifyInput : public ::testing::Test {
+ protected:
+  void SetUp() override { dir = temp_dir("identify_input"); }
+  // Writes arm.csv with `text` and expects an error containing every fragment.
+  void expect_log_error(const std::string& text, std::initializer_list<const char*> fragments,
+                        const std::string& body = kLog) {
+    write_text(dir + "/arm.csv", text);
+    const std::string message = error_of(dir, body);
+    ASSERT_FALSE(message.empty()) << "no error for:\n" << text.substr(0, 200);
+    for (const char* f : fragments) EXPECT_NE(message.find(f), std::string::npos) << message << "\n  lacks: " << f;
+  }
+  std::string dir;
+};
+
+TEST_F(IdentifyInput, AGoodLogIsAccepted) {
+  write_text(dir + "/arm.csv", good_log_text(100));
+  EXPECT_EQ(error_of(dir, kLog + std::string(R"(, "plots": false)")), "");
+}
+
+TEST_F(IdentifyInput, MissingColumnNamesFileHeaderAndMapping) {
+  expect_log_error("time,pos1,pos3,tau1,tau2\n0,0,0,0,0\n",
+                   {"arm.csv:1:", "missing column \"pos2\"", "identify.log.columns.q[1]", "pos3"});
+}
+
+TEST_F(IdentifyInput, NaNNamesLineAndColumn) {
+  std::string text = good_log_text(50);
+  text += "0.5,nan,0,1,2\n";
+  expect_log_error(text, {"arm.csv:52:2:", "finite"});
+}
+
+TEST_F(IdentifyInput, TextInANumericFieldNamesLineAndColumn) {
+  expect_log_error("time,pos1,pos2,tau1,tau2\n0,0,0,0,0\n0.01,0,0,abc,0\n", {"arm.csv:3:4:", "\"abc\" is not a number"});
+}
+
+TEST_F(IdentifyInput, NonMonotonicTimeNamesLineAndColumn) {
+  expect_log_error("time,pos1,pos2,tau1,tau2\n0,0,0,0,0\n0.02,0,0,0,0\n0.01,0,0,0,0\n",
+                   {"arm.csv:4:1:", "strictly increasing"});
+}
+
+TEST_F(IdentifyInput, MismatchedColumnCountNamesLine) {
+  expect_log_error("time,pos1,pos2,tau1,tau2\n0,0,0,0,0\n0.01,0,0,0\n", {"arm.csv:3:", "row has 4 fields"});
+}
+
+TEST_F(IdentifyInput, TooFewSamplesIsRefused) {
+  expect_log_error(good_log_text(5), {"arm.csv", "too few samples"});
+  // Also when trimming leaves too few.
+  expect_log_error(good_log_text(100), {"arm.csv", "too few samples", "after resampling, trimming"},
+                   kLog + std::string(R"(, "preprocess": {"trim": 0.48})"));
+}
+
+TEST_F(IdentifyInput, UnevenTimeStampsNeedResampling) {
+  std::string text = "time,pos1,pos2,tau1,tau2\n";
+  for (int i = 0; i < 100; ++i) text += std::to_string(i * 0.01 + (i == 40 ? 0.004 : 0)) + ",0,0,0,0\n";
+  expect_log_error(text, {"arm.csv:42:1:", "uneven time step", "resample_dt"});
+}
+
+TEST_F(IdentifyInput, MissingLogFileIsNamed) {
+  EXPECT_NE(error_of(dir, kLog).find("arm.csv: cannot open file"), std::string::npos);
+}
+
+// Bad sections: the message names the design file and the JSON path.
+TEST_F(IdentifyInput, BadSectionsNameTheField) {
+  write_text(dir + "/arm.csv", good_log_text(100));
+  struct Case {
+    std::string body, fragment;
+  };
+  const std::vector<Case> cases = {
+      {R"("plots": false)", "design.json: identify.log: is required but missing"},
+      {kLog + std::string(R"(, "frction": {"viscous": true})"), "identify.frction: unknown key (did you mean \"friction\"?)"},
+      {kLog + std::string(R"(, "friction": {"viscous": 1})"), "identify.friction.viscous: must be true, false or an array"},
+      {kLog + std::string(R"(, "friction": {"smooth_sign": "erf"})"), "identify.friction.smooth_sign: must be"},
+      {kLog + std::string(R"(, "armature": [true])"), "identify.armature: must have 2 booleans"},
+      {kLog + std::string(R"(, "loss": {"type": "l1", "scale": 1})"), "identify.loss.type: must be"},
+      {kLog + std::string(R"(, "loss": {"type": "huber"})"), "identify.loss.scale: is required but missing"},
+      {kLog + std::string(R"(, "initial": "zero")"), "identify.initial: must be"},
+      {kLog + std::string(R"(, "preprocess": {"filter": {"order": 0, "cutoff": 5}})"), "identify.preprocess.filter.order"},
+      {kLog + std::string(R"(, "preprocess": {"filter": {"order": 4}})"), "identify.preprocess.filter.cutoff: is required"},
+      {kLog + std::string(R"(, "preprocess": {"resample_dt": -1})"), "identify.preprocess.resample_dt: must be > 0"},
+      {kLog + std::string(R"(, "preprocess": {"decimate": 1.5})"), "identify.preprocess.decimate: must be a whole number"},
+      {R"("log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1"], "tau": ["tau1", "tau2"]}})",
+       "identify.log.columns.q: must name 2 columns"},
+      {R"("log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"], "qd": []}})",
+       "identify.log.columns.qd: unknown key"},
+      {R"("log": {"file": "arm.csv", "sign": [1, 2], "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}})",
+       "identify.log.sign[1]: must be 1 or -1"},
+      {R"("log": [])", "identify.log: must be a log object or a non-empty array"},
+      {kLog + std::string(R"(, "compare": [{"name": "x", "theta": [1, 2]}])"), "identify.compare[0].theta: must have 5 elements"},
+      {kLog + std::string(R"(, "preprocess": {"filter": {"order": 4, "cutoff": 60}})"), "Nyquist"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = error_of(dir, c.body);
+    EXPECT_NE(message.find(c.fragment), std::string::npos) << "body: " << c.body << "\nmessage: " << message;
+  }
+}
+
+}  // namespace
+}  // namespace mrac::testing

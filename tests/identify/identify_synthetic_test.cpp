@@ -1,0 +1,240 @@
+// Oracles for the estimator: logs synthesized from a known theta (q(t) a sum of sines with exact
+// derivatives, tau = Y theta + friction + armature), so that the truth is known exactly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "config/design.h"
+#include "identify/identify.h"
+#include "identify/synthetic_log.h"
+#include "test_util.h"
+
+namespace mrac::testing {
+namespace {
+
+using identify::IdentificationResult;
+
+const char* kAnalyticColumns =
+    R"("columns": {"t": "time", "q": ["pos1", "pos2"], "qdot": ["vel1", "vel2"], "qddot": ["acc1", "acc2"], "tau": ["tau1", "tau2"]})";
+const char* kPositionColumns = R"("columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]})";
+
+IdentificationResult run(const std::string& dir, const Eigen::VectorXd& robot_theta, const std::string& body) {
+  const Design design = parse_design(synthetic_design(robot_theta, body), dir + "/design.json", dir);
+  return identify::identify(design, identify::read_identify_spec(design));
+}
+
+double max_relative_error(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return ((a - b).cwiseAbs().array() / b.cwiseAbs().array()).maxCoeff();
+}
+
+// The full true parameter vector phi = [theta, viscous, coulomb, armature[1]].
+Eigen::VectorXd true_phi(const SyntheticArm& arm) {
+  Eigen::VectorXd phi(10);
+  phi << arm.theta, arm.viscous, arm.coulomb, arm.armature[1];
+  return phi;
+}
+
+SyntheticArm arm_with_friction() {
+  SyntheticArm arm;
+  arm.viscous << 0.8, 0.4;
+  arm.coulomb << 0.5, 0.3;
+  arm.armature << 0, 0.2;
+  return arm;
+}
+
+const char* kFullModel =
+    R"("friction": {"viscous": true, "coulomb": true, "smooth_sign": "tanh", "velocity_scale": 0.05},
+       "armature": [false, true], "plots": false)";
+
+// Exact data (17 significant digits in the CSV): the least-squares solution is the truth up to
+// rounding, amplified by the condition number (~1e2): far below the issue's 1e-6 relative.
+TEST(IdentifySynthetic, NoiselessAnalyticDerivativesGiveThetaFrictionArmatureTo1e6) {
+  const std::string dir = temp_dir("identify_noiseless");
+  const SyntheticArm arm = arm_with_friction();
+  write_synthetic_log(dir + "/arm.csv", arm, {});
+  // Start from the design's theta, 30 % off, so that the solver (not only OLS) does the work.
+  const auto r = run(dir, 0.7 * arm.theta,
+                     std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + "}, " + kFullModel);
+  EXPECT_EQ(r.estimate.termination, "CONVERGENCE");
+  EXPECT_LT(max_relative_error(r.estimate.phi, true_phi(arm)), 1e-6) << r.estimate.phi.transpose();
+  EXPECT_EQ(r.excitation.rank, 10);
+  EXPECT_LT(r.excitation.condition_number, identify::kConditionWarning);
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+  EXPECT_LT(r.identification_stacked.relative_error, 1e-9);
+}
+
+// Only q is logged: qd and qdd come from central differences (applied twice for qdd) on a 1 ms
+// grid. Their truncation error for a sine of angular frequency w is (w h)^2 / 6 (qd) and
+// (w h)^2 / 3 (qdd) relative; at the fastest component (1.3 Hz) that is 1.1e-5 and 2.2e-5.
+// Tolerance 1e-4 on theta and armature: five times that, leaving room for its amplification by
+// the regression. Friction 1e-3: the Coulomb column tanh(qd / 0.05) has slope 20 s/rad at rest, so
+// the absolute velocity error (~2e-5 rad/s) weighs more on it.
+TEST(IdentifySynthetic, NoiselessPositionsOnlyThroughCentralDifferences) {
+  const std::string dir = temp_dir("identify_differences");
+  const SyntheticArm arm = arm_with_friction();
+  SyntheticOptions o;
+  o.dt = 1e-3;
+  o.duration = 12;
+  o.derivatives = false;
+  write_synthetic_log(dir + "/arm.csv", arm, o);
+  const auto r = run(dir, arm.theta, std::string(R"("log": {"file": "arm.csv", )") + kPositionColumns +
+                                         R"(}, "preprocess": {"trim": 0.01}, "initial": "ols", )" + kFullModel);
+  const Eigen::VectorXd truth = true_phi(arm);
+  EXPECT_LT(max_relative_error(r.estimate.phi.head(5), arm.theta), 1e-4) << r.estimate.phi.transpose();
+  EXPECT_LT(std::abs(r.estimate.phi[9] - truth[9]), 1e-4 * truth[9]);
+  EXPECT_LT(max_relative_error(r.estimate.phi.segment(5, 4), truth.segment(5, 4)), 1e-3) << r.estimate.phi.transpose();
+}
+
+// White Gaussian noise of 0.05 N m on each torque, exact states: the regression model is then
+// exactly true, so theta_hat - theta is Gaussian with the covariance Ceres reports (scaled by
+// the residual variance). Over 20 seeds x 10 parameters the share of |error| <= 1 std should be
+// 68.3 % and <= 2 std 95.4 %. The 200 draws are correlated within a seed, so the bounds are wide:
+// [55 %, 82 %] for 1 std and >= 88 % for 2 std (binomial 3-sigma bands for ~60 effective draws).
+TEST(IdentifySynthetic, NoisyTorqueEstimatesFallInsideReportedStdAtTheExpectedRate) {
+  const std::string dir = temp_dir("identify_noisy");
+  const SyntheticArm arm = arm_with_friction();
+  const Eigen::VectorXd truth = true_phi(arm);
+  int within1 = 0, within2 = 0, total = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    SyntheticOptions o;
+    o.tau_noise = 0.05;
+    o.seed = seed;
+    o.duration = 10;
+    write_synthetic_log(dir + "/arm.csv", arm, o);
+    const auto r = run(dir, arm.theta, std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + "}, " + kFullModel);
+    ASSERT_TRUE(r.estimate.covariance_ok);
+    // The residual std estimates the noise: within 10 % for 2002 samples x 2 joints.
+    EXPECT_NEAR(r.estimate.residual_sigma, 0.05, 0.005);
+    for (int k = 0; k < 10; ++k) {
+      const double z = std::abs(r.estimate.phi[k] - truth[k]) / r.estimate.phi_std[k];
+      within1 += z <= 1;
+      within2 += z <= 2;
+      ++total;
+      // Stated tolerance: the rigid-body parameters within 2 % of the truth at this noise.
+      if (k < 5) EXPECT_LT(std::abs(r.estimate.phi[k] - truth[k]), 0.02 * std::abs(truth[k])) << "seed " << seed;
+    }
+  }
+  const double share1 = static_cast<double>(within1) / total, share2 = static_cast<double>(within2) / total;
+  EXPECT_GT(share1, 0.55);
+  EXPECT_LT(share1, 0.82);
+  EXPECT_GT(share2, 0.88);
+}
+
+// Noise on q (1e-4 rad, about an encoder step) and tau (0.05 N m), 2 ms samples, everything
+// through the chain: 5 Hz Butterworth filtfilt, central differences, trim. The filter's own
+// attenuation of the signal (components <= 1.3 Hz: |H|^2 >= 1 - 1e-5) and the noise left in qdd
+// (about 3e-3 rad/s^2 after filtering) bound the error: 1 % on theta is the stated tolerance.
+// Friction is checked with the torque left unfiltered: filtering tau smears the Coulomb steps
+// (tanh(qd / 0.05) switches within a few ms, far above 5 Hz) while the model evaluates the sign
+// on the smooth filtered qd, which biases the Coulomb estimate by 10-20 % (docs/identification.md).
+TEST(IdentifySynthetic, NoisyPositionsThroughTheFullPreprocessingChain) {
+  const std::string dir = temp_dir("identify_chain");
+  const SyntheticArm arm = arm_with_friction();
+  SyntheticOptions o;
+  o.dt = 2e-3;
+  o.duration = 20;
+  o.derivatives = false;
+  o.q_noise = 1e-4;
+  o.tau_noise = 0.05;
+  write_synthetic_log(dir + "/arm.csv", arm, o);
+  const auto r = run(dir, arm.theta,
+                     std::string(R"("log": {"file": "arm.csv", )") + kPositionColumns +
+                         R"(}, "preprocess": {"filter": {"order": 4, "cutoff": 5}, "trim": 0.5}, )" + kFullModel);
+  EXPECT_LT(max_relative_error(r.estimate.phi.head(5), arm.theta), 0.01) << r.estimate.phi.transpose();
+  const auto raw = run(dir, arm.theta,
+                       std::string(R"("log": {"file": "arm.csv", )") + kPositionColumns +
+                           R"(}, "preprocess": {"filter": {"order": 4, "cutoff": 5, "torque": false}, "trim": 0.5}, )" +
+                           kFullModel);
+  EXPECT_LT(max_relative_error(raw.estimate.phi.head(5), arm.theta), 0.01) << raw.estimate.phi.transpose();
+  // Friction within 5 % (its columns are smaller than the inertial ones, so less well determined).
+  EXPECT_LT(max_relative_error(raw.estimate.phi.segment(5, 4), true_phi(arm).segment(5, 4)), 0.05)
+      << raw.estimate.phi.transpose();
+}
+
+// 3 % of the torque samples carry +-3 N m spikes on top of 0.02 N m noise. Least squares is
+// pulled by them; Huber (scale 0.1 N m, five noise std) is not. Stated: Huber within 0.5 % of
+// theta, least squares at least three times worse.
+TEST(IdentifySynthetic, RobustLossRejectsOutliersThatPullLeastSquares) {
+  const std::string dir = temp_dir("identify_outliers");
+  const SyntheticArm arm = arm_with_friction();
+  SyntheticOptions o;
+  o.tau_noise = 0.02;
+  o.outlier_fraction = 0.03;
+  o.outlier_size = 3;
+  o.seed = 7;
+  write_synthetic_log(dir + "/arm.csv", arm, o);
+  const std::string log = std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + "}, " + kFullModel;
+  const auto plain = run(dir, arm.theta, log);
+  const auto huber = run(dir, arm.theta, log + R"(, "loss": {"type": "huber", "scale": 0.1})");
+  const auto cauchy = run(dir, arm.theta, log + R"(, "loss": {"type": "cauchy", "scale": 0.1})");
+  const double e_plain = max_relative_error(plain.estimate.phi.head(5), arm.theta);
+  const double e_huber = max_relative_error(huber.estimate.phi.head(5), arm.theta);
+  const double e_cauchy = max_relative_error(cauchy.estimate.phi.head(5), arm.theta);
+  EXPECT_LT(e_huber, 5e-3);
+  EXPECT_LT(e_cauchy, 5e-3);
+  EXPECT_GT(e_plain, 3 * e_huber) << "plain " << e_plain << " huber " << e_huber;
+}
+
+// A single low-amplitude sine, the same on both joints: cos q2 ~ 1 and q2'' proportional to q1'',
+// so the inertial columns are nearly collinear. The run must say so.
+TEST(IdentifySynthetic, PoorlyExcitingLogIsFlagged) {
+  const std::string dir = temp_dir("identify_poor");
+  SyntheticArm arm;
+  arm.joint1 = {{0.05, 0.5, 0.0}};
+  arm.joint2 = {{0.05, 0.5, 0.0}};
+  write_synthetic_log(dir + "/arm.csv", arm, {});
+  const auto r = run(dir, arm.theta, std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + R"(}, "plots": false)");
+  EXPECT_GT(r.excitation.condition_number, identify::kConditionWarning);
+  bool flagged = false;
+  for (const auto& w : r.warnings) flagged |= w.find("poorly exciting") != std::string::npos || w.find("not identifiable") != std::string::npos;
+  EXPECT_TRUE(flagged);
+}
+
+// Armature on joint 1 has the same regressor column as theta1: rank 9 of 10, both flagged, no std.
+TEST(IdentifySynthetic, ArmatureOfJointOneIsReportedNotIdentifiable) {
+  const std::string dir = temp_dir("identify_rank");
+  const SyntheticArm arm = arm_with_friction();
+  write_synthetic_log(dir + "/arm.csv", arm, {});
+  const auto r = run(dir, arm.theta,
+                     std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns +
+                         R"(}, "friction": {"viscous": true, "coulomb": true, "smooth_sign": "tanh", "velocity_scale": 0.05},
+                            "armature": true, "plots": false)");
+  EXPECT_EQ(r.layout.size, 11);
+  EXPECT_EQ(r.excitation.rank, 10);
+  EXPECT_FALSE(std::isfinite(r.excitation.condition_number));
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings.front().find("theta1"), std::string::npos) << r.warnings.front();
+  EXPECT_NE(r.warnings.front().find("armature[0]"), std::string::npos) << r.warnings.front();
+  EXPECT_TRUE(std::isnan(r.estimate.phi_std[0]));
+  EXPECT_TRUE(std::isnan(r.estimate.phi_std[9]));
+  EXPECT_TRUE(std::isfinite(r.estimate.phi_std[1]));
+  // Their sum is determined: theta1 + Ia1 = true theta1 (true Ia1 = 0).
+  EXPECT_NEAR(r.estimate.phi[0] + r.estimate.phi[9], arm.theta[0], 1e-6 * arm.theta[0]);
+}
+
+// The physical constraint: data from a theta with theta1 theta2 < theta3^2 (not a physical arm)
+// cannot be fitted exactly; the estimate stays physical and a warning says it is on the boundary.
+TEST(IdentifySynthetic, PhysicalConstraintKeepsMassMatrixPositiveDefinite) {
+  const std::string dir = temp_dir("identify_constraint");
+  SyntheticArm arm;
+  arm.theta << 1.0, 1.0, 1.5, 10.0, 2.5;  // theta1 theta2 = 1 < theta3^2 = 2.25
+  write_synthetic_log(dir + "/arm.csv", arm, {});
+  Eigen::VectorXd start(5);
+  start << 2, 2, 1, 10, 2.5;
+  const std::string body = std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + R"(}, "plots": false)";
+  const auto r = run(dir, start, body);
+  const auto& t = r.estimate.phi;
+  EXPECT_GT(t[0], 0);
+  EXPECT_GT(t[1], 0);
+  EXPECT_GE(t[0] * t[1] - t[2] * t[2], 0);
+  EXPECT_LT(t[0] * t[1] - t[2] * t[2], 1e-3 * t[0] * t[1]);  // it sits on the boundary
+  bool boundary = false;
+  for (const auto& w : r.warnings) boundary |= w.find("boundary") != std::string::npos;
+  EXPECT_TRUE(boundary);
+  // Without the constraint the fit is exact (and unphysical).
+  const auto free = run(dir, start, body + R"(, "physical_constraints": false)");
+  EXPECT_LT(max_relative_error(free.estimate.phi, arm.theta), 1e-6);
+}
+
+}  // namespace
+}  // namespace mrac::testing

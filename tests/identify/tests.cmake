@@ -1,0 +1,8 @@
+# The identification tests (issues 5 and 7). Suites are named Identify* (run with
+# --gtest_filter='Identif*').
+target_sources(mrac_tests PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/identify/synthetic_log.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/identify/identify_signal_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/identify/identify_input_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/identify/identify_synthetic_test.cpp
+)
