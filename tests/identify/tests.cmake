@@ -5,4 +5,6 @@ target_sources(mrac_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/identify/identify_signal_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/identify/identify_input_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/identify/identify_synthetic_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/identify/identify_command_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/identify/real_arm_test.cpp
 )

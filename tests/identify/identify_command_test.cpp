@@ -1,0 +1,92 @@
+// run_identify_command: the files it writes, atomically, and its refusal of bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "common/error.h"
+#include "identify/identify_command.h"
+#include "identify/synthetic_log.h"
+#include "io/csv.h"
+#include "test_util.h"
+
+namespace mrac::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string body(bool plots) {
+  return std::string(R"("log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}},
+    "validation": [{"file": "val.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}}],
+    "preprocess": {"filter": {"order": 4, "cutoff": 5}, "trim": 0.25},
+    "friction": {"viscous": true, "coulomb": true, "smooth_sign": "tanh", "velocity_scale": 0.05},
+    "compare": [{"name": "truth", "theta": [8.3333, 1.6667, 2.5, 10.0, 2.5], "viscous": [0.8, 0.4], "coulomb": [0.5, 0.3]}],
+    "plots": )") + (plots ? "true" : "false");
+}
+
+TEST(IdentifyCommand, WritesIdentifiedJsonReportFitAndPlots) {
+  const std::string dir = temp_dir("identify_command");
+  SyntheticArm arm;
+  arm.viscous << 0.8, 0.4;
+  arm.coulomb << 0.5, 0.3;
+  SyntheticOptions o;
+  o.dt = 0.005;
+  o.duration = 6;
+  o.derivatives = false;
+  o.tau_noise = 0.02;
+  write_synthetic_log(dir + "/arm.csv", arm, o);
+  o.seed = 2;
+  write_synthetic_log(dir + "/val.csv", arm, o);
+  write_text(dir + "/design.json", synthetic_design(arm.theta, body(true)));
+  const std::string out = dir + "/out";
+  ASSERT_EQ(run_identify_command(dir + "/design.json", out), 0);
+
+  const auto j = nlohmann::json::parse(read_text(out + "/identified.json"));
+  for (const char* key : {"theta", "theta_std", "friction", "armature", "torque_rms", "relative_torque_error",
+                          "validation", "condition_number", "rank", "warnings", "solver", "comparisons"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["theta"].size(), 5u);
+  EXPECT_EQ(j["friction"]["viscous"].size(), 2u);
+  EXPECT_EQ(j["friction"]["coulomb_std"].size(), 2u);
+  EXPECT_EQ(j["rank"], 9);
+  EXPECT_EQ(j["validation"].size(), 1u);
+  EXPECT_LT(j["validation"][0]["relative_torque_error"].get<double>(), 0.05);
+  EXPECT_EQ(j["solver"]["termination"], "CONVERGENCE");
+  for (const char* key : {"termination", "iterations", "initial_cost", "final_cost", "time_seconds"})
+    EXPECT_TRUE(j["solver"].contains(key)) << key;
+
+  const CsvTable fit = read_csv(out + "/fit.csv");
+  EXPECT_EQ(fit.header, (std::vector<std::string>{"log", "t", "tau_measured1", "tau_predicted1", "residual1",
+                                                  "tau_measured2", "tau_predicted2", "residual2"}));
+  // Both logs, 6 s at 5 ms minus 0.25 s at each end: 1101 samples each.
+  EXPECT_EQ(fit.rows(), 2u * 1101u);
+  EXPECT_NEAR(fit.columns[2][10] - fit.columns[3][10], fit.columns[4][10], 1e-12);
+  EXPECT_NE(read_text(out + "/report.md").find("| arm | identification |"), std::string::npos);
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    for (const char* f : {"fit_0_arm.png", "fit_0_arm.svg", "residual_0_arm.png", "residual_0_arm.svg", "fit_1_val.png",
+                          "residual_1_val.svg"}) {
+      EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+      if (fs::exists(out + "/" + f)) {
+        EXPECT_GT(fs::file_size(out + "/" + f), 1000u) << f;
+      }
+    }
+  }
+}
+
+// A bad design leaves the previous result untouched and no staging folder behind.
+TEST(IdentifyCommand, BadInputWritesNothing) {
+  const std::string dir = temp_dir("identify_command_bad");
+  const std::string out = dir + "/out";
+  fs::create_directories(out);
+  write_text(out + "/identified.json", "previous");
+  SyntheticArm arm;
+  write_text(dir + "/design.json", synthetic_design(arm.theta, body(false)));  // arm.csv absent
+  EXPECT_THROW(run_identify_command(dir + "/design.json", out), InputError);
+  EXPECT_EQ(read_text(out + "/identified.json"), "previous");
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 2);  // design.json and out
+}
+
+}  // namespace
+}  // namespace mrac::testing
