@@ -323,6 +323,32 @@ Estimate estimate_parameters(const Regression& r, const ParameterLayout& layout,
   return est;
 }
 
+double correlation_factor(const std::vector<Regression>& parts, int joints, const Eigen::VectorXd& phi) {
+  double weighted = 0, weight = 0;
+  for (const auto& part : parts) {
+    const Eigen::VectorXd residual = part.y - part.W * phi;
+    const Eigen::Index N = residual.size() / joints;
+    for (int j = 0; j < joints; ++j) {
+      Eigen::VectorXd r(N);
+      for (Eigen::Index i = 0; i < N; ++i) r[i] = residual[i * joints + j];
+      r.array() -= r.mean();
+      const double c0 = r.squaredNorm();
+      double sum = 0;
+      if (c0 > 0) {
+        const Eigen::Index lags = std::min<Eigen::Index>(1000, N / 4);
+        for (Eigen::Index k = 1; k <= lags; ++k) {
+          const double rho = r.head(N - k).dot(r.tail(N - k)) / c0;
+          if (rho <= 0) break;
+          sum += rho;
+        }
+      }
+      weighted += static_cast<double>(N) * (1 + 2 * sum);
+      weight += static_cast<double>(N);
+    }
+  }
+  return weight > 0 ? std::max(1.0, weighted / weight) : 1.0;
+}
+
 Metrics evaluate(const Regression& r, int joints, const Eigen::VectorXd& phi) {
   Metrics m;
   const Eigen::VectorXd residual = r.y - r.W * phi;

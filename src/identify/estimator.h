@@ -84,6 +84,12 @@ struct Metrics {
 };
 Metrics evaluate(const Regression& r, int joints, const Eigen::VectorXd& phi);
 
+// Variance inflation for correlated residuals: 1 + 2 sum_k rho_k, the autocorrelation of each
+// log's per-joint residual summed over lags k = 1, 2, ... up to its first non-positive value (at
+// most 1000), averaged over logs and joints weighted by samples; >= 1. White residuals give ~1;
+// low-pass filtered residuals about the number of samples per filter time constant.
+double correlation_factor(const std::vector<Regression>& parts, int joints, const Eigen::VectorXd& phi);
+
 // Makes a two-link theta strictly satisfy the constraints (used for infeasible initial guesses).
 Eigen::VectorXd project_two_link(const Eigen::VectorXd& theta);
 

@@ -138,6 +138,8 @@ IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
         result.warnings.push_back("negative (unphysical) estimate: " + layout.names[static_cast<std::size_t>(k)] +
                                   " = " + format_number(est.phi[k]));
 
+  result.correlation_factor = correlation_factor(parts, n, est.phi);
+  result.phi_std_correlated = std::sqrt(result.correlation_factor) * est.phi_std;
   for (auto& f : result.identification) f.metrics = evaluate(f.regression, n, est.phi);
   for (auto& f : result.validation) f.metrics = evaluate(f.regression, n, est.phi);
   result.identification_stacked = evaluate(stacked, n, est.phi);
@@ -180,8 +182,11 @@ std::string result_to_json(const Design& design, const IdentifySpec& spec, const
                    {"smooth_sign", spec.friction.smooth_sign},
                    {"velocity_scale", spec.friction.velocity_scale}};
   j["armature"] = {{"inertia", ia}, {"inertia_std", ia_std}};
+  j["theta_std_correlated"] = vec(r.phi_std_correlated.head(l.theta_count));
+  j["residual_correlation_factor"] = r.correlation_factor;
   j["phi"] = vec(e.phi);
   j["phi_std"] = vec(e.phi_std);
+  j["phi_std_correlated"] = vec(r.phi_std_correlated);
   j["covariance"] = Json::array();
   for (Eigen::Index i = 0; i < e.covariance.rows(); ++i) j["covariance"].push_back(vec(e.covariance.row(i).transpose()));
   j["residual_std"] = e.residual_sigma;
@@ -247,10 +252,12 @@ std::string result_report(const Design& design, const IdentifySpec& spec, const 
     os << "; Butterworth order " << pre.filter.order << ", cutoff " << pre.filter.cutoff << " Hz, forward-backward on q"
        << (pre.filter.torque ? " and tau" : "");
   os << "; central differences; trim " << pre.trim << " s; decimate " << pre.decimate << ".\n\n";
-  os << "## Parameters\n\n| parameter | estimate | std | OLS | initial |\n|---|---|---|---|---|\n";
+  os << "## Parameters\n\nstd: from the Ceres covariance, white residuals assumed; std (corr.): times sqrt("
+     << fixed(r.correlation_factor, 4) << "), the variance inflation for the residuals' measured autocorrelation.\n\n";
+  os << "| parameter | estimate | std | std (corr.) | OLS | initial |\n|---|---|---|---|---|---|\n";
   for (int k = 0; k < l.size; ++k)
     os << "| " << l.names[static_cast<std::size_t>(k)] << " | " << fixed(e.phi[k], 6) << " | " << fixed(e.phi_std[k], 3)
-       << " | " << fixed(r.ols[k], 6) << " | " << fixed(e.phi_initial[k], 6) << " |\n";
+       << " | " << fixed(r.phi_std_correlated[k], 3) << " | " << fixed(r.ols[k], 6) << " | " << fixed(e.phi_initial[k], 6) << " |\n";
   os << "\nRegressor (column-scaled): rank " << r.excitation.rank << " of " << l.size << ", condition number "
      << fixed(r.excitation.condition_number, 4) << ". Residual std " << fixed(e.residual_sigma, 4) << " N m.\n\n";
   os << "Solver: " << e.termination << " after " << e.iterations << " iterations, cost " << fixed(e.initial_cost, 6)

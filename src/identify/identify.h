@@ -37,6 +37,8 @@ struct IdentificationResult {
   Eigen::VectorXd ols;            // ordinary least squares on the stacked logs
   std::string initial_source;     // "design" or "ols"
   Estimate estimate;
+  double correlation_factor = 1;  // variance inflation for correlated residuals (estimator.h)
+  Eigen::VectorXd phi_std_correlated;  // sqrt(correlation_factor) phi_std
   std::vector<Comparison> comparisons;
   std::vector<std::string> warnings;
   double preprocessing_seconds = 0;

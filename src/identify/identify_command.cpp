@@ -82,11 +82,11 @@ void write_plots(const std::filesystem::path& dir, const IdentificationResult& r
           const int meas = 3 + 3 * (j - 1), pred = meas + 1, res = meas + 2;
           gp << "set xlabel 't [s]'\nset ylabel 'joint " << j << " [N m]'\n";
           if (kind == "fit")
-            gp << "plot '" << csv << "' every ::1 using 2:(($1==" << k << ")?$" << meas
-               << ":1/0) with lines lw 1 title 'measured', '' every ::1 using 2:(($1==" << k << ")?$" << pred
+            gp << "plot '" << csv << "' every ::1 using (($1==" << k << ")?$2:1/0):(($1==" << k << ")?$" << meas
+               << ":1/0) with lines lw 1 title 'measured', '' every ::1 using (($1==" << k << ")?$2:1/0):(($1==" << k << ")?$" << pred
                << ":1/0) with lines lw 1 title 'predicted'\n";
           else
-            gp << "plot '" << csv << "' every ::1 using 2:(($1==" << k << ")?$" << res
+            gp << "plot '" << csv << "' every ::1 using (($1==" << k << ")?$2:1/0):(($1==" << k << ")?$" << res
                << ":1/0) with lines lw 1 title 'residual'\n";
         }
         gp << "unset multiplot\nset output\n";

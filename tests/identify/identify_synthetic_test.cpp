@@ -111,7 +111,9 @@ TEST(IdentifySynthetic, NoisyTorqueEstimatesFallInsideReportedStdAtTheExpectedRa
       within2 += z <= 2;
       ++total;
       // Stated tolerance: the rigid-body parameters within 2 % of the truth at this noise.
-      if (k < 5) EXPECT_LT(std::abs(r.estimate.phi[k] - truth[k]), 0.02 * std::abs(truth[k])) << "seed " << seed;
+      if (k < 5) {
+        EXPECT_LT(std::abs(r.estimate.phi[k] - truth[k]), 0.02 * std::abs(truth[k])) << "seed " << seed;
+      }
     }
   }
   const double share1 = static_cast<double>(within1) / total, share2 = static_cast<double>(within2) / total;
