@@ -10,6 +10,7 @@
 #include "sim/simulation_outputs.h"
 #include "synth/mrac_synthesis.h"
 #include "synth/synthesis_json.h"
+#include "tune/tune_command.h"
 
 namespace {
 
@@ -65,6 +66,14 @@ int run_reproduce(const std::string& data_dir, const std::string& out) {
   return 0;
 }
 
+int run_tune(const std::string& design_path, const std::string& out, bool quiet) {
+  const mrac::TuneSummary s = mrac::run_tune_command(design_path, out, quiet);
+  std::cerr << "tuned in " << s.evaluations << " evaluations, " << s.wall_time << " s: cost " << s.initial_cost << " -> "
+            << s.final_cost << " (tuning set), " << s.initial_held_out << " -> " << s.final_held_out
+            << " (held out). Results in " << out << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -94,6 +103,15 @@ int main(int argc, char** argv) {
   reproduce->add_option("--out", repro_out, "Output folder (replaced atomically at the end)")->required();
   reproduce->add_option("--data", repro_data, "Folder with mrac.json and hajjir_schwartz.json")->capture_default_str();
 
+  std::string tune_design, tune_out;
+  bool tune_quiet = false;
+  auto* tune = app.add_subcommand("tune", "Tune observer, adaptation and projection gains against simulated cost (NLopt)");
+  tune->add_option("design", tune_design, "Design file with a tune section")->required();
+  tune->add_option("--out", tune_out, "Output folder (replaced atomically at the end)")->required();
+  tune->add_flag("--quiet", tune_quiet, "No progress on stderr");
+  tune->footer("Writes tuned.json (the design with the tuned values), report.json, cost_history.csv,\n"
+               "before.csv/after.csv and plots. Schema of the tune section: docs/tuning.md.");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -104,6 +122,7 @@ int main(int argc, char** argv) {
     if (*synth) return run_synth(design_path, out);
     if (*simulate) return run_simulate(sim_design, sim_out);
     if (*reproduce) return run_reproduce(repro_data, repro_out);
+    if (*tune) return run_tune(tune_design, tune_out, tune_quiet);
   } catch (const mrac::InputError& e) {
     std::cerr << "mrac: error: " << e.what() << "\n";
     return 2;

@@ -27,7 +27,10 @@ std::string metrics_to_json(const Design& design, const SimulationResult& r) {
                       {"max_abs_torque", j.max_abs_torque},
                       {"rms_torque", j.rms_torque},
                       {"rms_torque_rate", j.rms_torque_rate},
-                      {"saturated_fraction", j.saturated_fraction}});
+                      {"saturated_fraction", j.saturated_fraction},
+                      {"ise", j.ise},
+                      {"itae", j.itae},
+                      {"effort", j.effort}});
   nlohmann::json out = {{"controller", r.controller},
                         {"joints", joints},
                         {"final_theta_hat", vec(r.final_theta_hat)},

@@ -260,6 +260,10 @@ class MetricsAccumulator {
         j.rms_torque_rate += rate * rate;
       }
       if (s_.torque_limit[k] > 0 && std::abs(u[k]) >= s_.torque_limit[k] * (1 - 1e-12)) j.saturated_fraction += 1;
+      const double dt = s_.output_interval;
+      j.ise += e[k] * e[k] * dt;
+      j.itae += t * std::abs(e[k]) * dt;
+      j.effort += u[k] * u[k] * dt;
     }
     prev_u_ = u;
     prev_t_ = t;

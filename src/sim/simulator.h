@@ -24,6 +24,10 @@ struct JointMetrics {
   double rms_torque = 0;      // [N m]
   double rms_torque_rate = 0; // [N m / s], from successive output samples
   double saturated_fraction = 0;  // share of output samples at the torque limit
+  // Integrals over the run by the rectangle rule on the output grid:
+  double ise = 0;             // int e^2 dt [rad^2 s]
+  double itae = 0;            // int t |e| dt [rad s^2]
+  double effort = 0;          // int u^2 dt [N^2 m^2 s]
 };
 
 struct SimulationResult {

@@ -1,0 +1,133 @@
+#include "tune/tune_command.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "common/error.h"
+#include "config/design.h"
+#include "io/csv.h"
+#include "io/output_dir.h"
+#include "io/plot.h"
+#include "sim/simulation_outputs.h"
+#include "tune/optimizer.h"
+#include "tune/tune_problem.h"
+
+namespace mrac {
+
+namespace {
+
+using Json = nlohmann::json;
+
+Json metrics_json(const Evaluation& ev) {
+  Json out = Json::array();
+  for (const auto& s : ev.scenarios) {
+    Json joints = Json::array();
+    for (const auto& j : s.result.joints)
+      joints.push_back({{"max_abs_error", j.max_abs_error}, {"rms_error", j.rms_error}, {"ise", j.ise},
+                        {"max_abs_torque", j.max_abs_torque}, {"rms_torque_rate", j.rms_torque_rate},
+                        {"saturated_fraction", j.saturated_fraction}});
+    out.push_back({{"name", s.name}, {"weight", s.weight}, {"cost", s.cost}, {"diverged", s.result.diverged},
+                   {"joints", joints}});
+  }
+  return out;
+}
+
+void write_error_log(const Design& d, const std::filesystem::path& file) {
+  CsvWriter w(file.string(), log_columns(d));
+  simulate(d, [&](const std::vector<double>& row) { w.row(row.data(), row.size()); });
+  w.close();
+}
+
+}  // namespace
+
+TuneSummary run_tune_command(const std::string& design_path, const std::string& out_dir, bool quiet) {
+  const Design design = load_design(design_path);
+  const TuneProblem problem(design, parse_tune_spec(design.tune_json, design.source));
+  const TuneSpec& spec = problem.spec();
+  const auto t0 = std::chrono::steady_clock::now();
+
+  OptimizationProblem op;
+  op.dimension = problem.dimension();
+  op.start = problem.to_unit(problem.initial());
+  op.num_constraints = static_cast<int>(spec.constraints.size());
+  op.objective = [&](const std::vector<double>& u, double* c) {
+    const Evaluation ev = problem.evaluate(problem.from_unit(u), spec.scenarios, spec.threads);
+    for (std::size_t i = 0; i < ev.constraints.size(); ++i) c[i] = ev.constraints[i];
+    return ev.cost;
+  };
+  double last_report = -1;
+  auto progress = [&](const HistoryEntry& h, double elapsed) {
+    if (quiet || (elapsed - last_report < 1.0 && h.cost > h.best_cost)) return;
+    last_report = elapsed;
+    std::fprintf(stderr, "tune [%s] evaluation %d  cost %.6g  best %.6g  %.1f s\n", h.stage.c_str(), h.evaluation,
+                 h.cost, h.best_cost, elapsed);
+  };
+  const OptimizationResult opt = optimize(op, spec.global, spec.local, spec.seed, progress);
+  const std::vector<double> x0 = problem.initial(), x1 = problem.from_unit(opt.best_u);
+  const Evaluation before = problem.evaluate(x0, spec.scenarios, spec.threads);
+  const Evaluation after = problem.evaluate(x1, spec.scenarios, spec.threads);
+  const Evaluation held_before = problem.evaluate(x0, spec.held_out, spec.threads);
+  const Evaluation held_after = problem.evaluate(x1, spec.held_out, spec.threads);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  StagedDirectory dir(out_dir);
+  const std::string tuned_text = problem.design_text(x1);
+  std::ofstream(dir.file("tuned.json")) << tuned_text << "\n";
+  std::ofstream(dir.file("config.json")) << design.effective_json << "\n";
+  Json vars = Json::array();
+  for (std::size_t i = 0; i < x1.size(); ++i) {
+    const TuneVariable& v = spec.variables[i];
+    vars.push_back({{"name", v.name}, {"path", v.path}, {"lower", v.lower}, {"upper", v.upper}, {"log", v.log},
+                    {"initial", x0[i]}, {"tuned", x1[i]}});
+  }
+  Json stages = Json::array();
+  for (const auto& s : opt.stages)
+    stages.push_back({{"stage", s.stage}, {"algorithm", s.algorithm}, {"termination", s.termination},
+                      {"evaluations", s.evaluations}, {"best_cost", s.best_cost}, {"wall_time", s.wall_time}});
+  Json report = {{"stages", stages},
+                 {"evaluations", opt.evaluations},
+                 {"wall_time", wall},
+                 {"seed", spec.seed},
+                 {"feasible", opt.feasible},
+                 {"initial_cost", before.cost},
+                 {"final_cost", after.cost},
+                 {"held_out_initial_cost", held_before.cost},
+                 {"held_out_final_cost", held_after.cost},
+                 {"variables", vars},
+                 {"tuning_scenarios", {{"before", metrics_json(before)}, {"after", metrics_json(after)}}},
+                 {"held_out_scenarios", {{"before", metrics_json(held_before)}, {"after", metrics_json(held_after)}}}};
+  std::ofstream(dir.file("report.json")) << report.dump(2) << "\n";
+  {
+    CsvWriter hist(dir.file("cost_history.csv").string(), {"evaluation", "cost", "best_cost"});
+    for (const auto& h : opt.history) {
+      const double row[3] = {static_cast<double>(h.evaluation), h.cost, h.best_cost};
+      hist.row(row, 3);
+    }
+    hist.close();
+  }
+  // Tracking errors before and after on the design's own scenario.
+  const Design d_before = parse_design(problem.design_text(x0), design.source, design.directory);
+  const Design d_after = parse_design(tuned_text, design.source, design.directory);
+  write_error_log(d_before, dir.file("before.csv"));
+  write_error_log(d_after, dir.file("after.csv"));
+  if (gnuplot_available()) {
+    render_plot(dir.staging(), {"cost_history", "Tuning cost", "evaluation", "cost",
+                                {{"cost_history.csv", "evaluation", "cost", "cost"},
+                                 {"cost_history.csv", "evaluation", "best_cost", "best so far"}}});
+    PlotSpec err{"tracking_error", "Tracking error before and after tuning (design scenario)", "t [s]", "e [rad]", {}};
+    for (int i = 1; i <= design.robot.joints; ++i) {
+      err.series.push_back({"before.csv", "t", "e" + std::to_string(i), "before, joint " + std::to_string(i)});
+      err.series.push_back({"after.csv", "t", "e" + std::to_string(i), "after, joint " + std::to_string(i)});
+    }
+    render_plot(dir.staging(), err);
+  } else if (!quiet) {
+    std::cerr << "mrac: note: gnuplot not found; plots skipped\n";
+  }
+  dir.commit();
+  return {before.cost, after.cost, held_before.cost, held_after.cost, opt.evaluations, wall};
+}
+
+}  // namespace mrac
