@@ -81,6 +81,7 @@ void identify_1e5(benchmark::State& state, const std::string& loss) {
     state.counters["iterations_ceres"] = result.estimate.iterations;
     state.counters["solver_s"] = result.estimate.time_seconds;
     state.counters["preprocess_s"] = result.preprocessing_seconds;
+    state.counters["covariance_s"] = result.estimate.covariance_seconds;
   }
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <Eigen/QR>
 #include <Eigen/SVD>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -301,6 +302,7 @@ Estimate estimate_parameters(const Regression& r, const ParameterLayout& layout,
   const double dof = std::max<double>(1.0, static_cast<double>(r.W.rows() - m));
   const double rss = options.loss == "none" ? residual.squaredNorm() : 2 * est.final_cost;
   est.residual_sigma = std::sqrt(rss / dof);
+  const auto covariance_start = std::chrono::steady_clock::now();
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::DENSE_SVD;
   co.null_space_rank = -1;
@@ -320,6 +322,7 @@ Estimate estimate_parameters(const Regression& r, const ParameterLayout& layout,
         est.phi_std[k] = std::sqrt(std::max(0.0, est.covariance(k, k)));
   }
   est.time_seconds = summary.total_time_in_seconds;
+  est.covariance_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - covariance_start).count();
   return est;
 }
 

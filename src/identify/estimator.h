@@ -69,7 +69,7 @@ struct Estimate {
   double residual_sigma = 0;                  // [N m] sqrt(rss / (rows - params))
   std::string termination, message;
   int iterations = 0;
-  double initial_cost = 0, final_cost = 0, time_seconds = 0;
+  double initial_cost = 0, final_cost = 0, time_seconds = 0, covariance_seconds = 0;
   bool initial_projected = false;             // the initial guess violated the constraints
 };
 Estimate estimate_parameters(const Regression& r, const ParameterLayout& layout, const Eigen::VectorXd& initial,

@@ -210,6 +210,7 @@ std::string result_to_json(const Design& design, const IdentifySpec& spec, const
                  {"initial_cost", e.initial_cost},
                  {"final_cost", e.final_cost},
                  {"time_seconds", e.time_seconds},
+                 {"covariance_seconds", e.covariance_seconds},
                  {"preprocessing_seconds", r.preprocessing_seconds},
                  {"loss", spec.loss},
                  {"loss_scale", spec.loss == "none" ? Json(nullptr) : Json(spec.loss_scale)},

@@ -118,6 +118,11 @@ int run_identify_command(const std::string& design_path, const std::string& out_
   }
   out.commit();
   for (const auto& w : result.warnings) std::cerr << "mrac identify: warning: " << w << "\n";
+  std::cerr << "mrac identify: " << result.layout.size << " parameters from " << result.identification.size()
+            << " log(s); relative torque error " << 100 * result.identification_stacked.relative_error << " %";
+  for (const auto& f : result.validation)
+    std::cerr << ", " << f.log.name << " " << 100 * f.metrics.relative_error << " %";
+  std::cerr << ". Results in " << out_dir << "\n";
   return 0;
 }
 

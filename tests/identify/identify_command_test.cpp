@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "config/design.h"
+#include "identify/identify.h"
 #include "identify/identify_command.h"
 #include "identify/synthetic_log.h"
 #include "io/csv.h"
@@ -86,6 +88,30 @@ TEST(IdentifyCommand, BadInputWritesNothing) {
   int entries = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
   EXPECT_EQ(entries, 2);  // design.json and out
+}
+
+}  // namespace
+}  // namespace mrac::testing
+
+namespace mrac::testing {
+namespace {
+
+// The shipped example (data/examples/identify_paper_arm.json): the paper's arm, noise 1e-4 rad on
+// q and 0.05 N m on tau, q filtered at 5 Hz and differentiated. Noise on q reaches qdd, an
+// errors-in-variables bias the std does not cover; measured: theta within 0.1 %, friction within
+// 10 % (Coulomb of joint 2, the smallest term, is the worst). Stated tolerances 0.3 % and 15 %,
+// validation error below 0.5 % (measured 0.2 %).
+TEST(IdentifyExample, PaperArmIsRecoveredFromItsNoisyLog) {
+  const Design design = load_design(source_path("data/examples/identify_paper_arm.json"));
+  const auto r = identify::identify(design, identify::read_identify_spec(design));
+  Eigen::VectorXd truth(9);
+  truth << 25.0 / 3, 5.0 / 3, 2.5, 10, 2.5, 0.5, 0.3, 0.2, 0.1;
+  const Eigen::VectorXd rel = (r.estimate.phi - truth).cwiseAbs().cwiseQuotient(truth);
+  EXPECT_LT(rel.head(5).maxCoeff(), 3e-3) << r.estimate.phi.transpose();
+  EXPECT_LT(rel.tail(4).maxCoeff(), 0.15) << r.estimate.phi.transpose();
+  ASSERT_EQ(r.validation.size(), 1u);
+  EXPECT_LT(r.validation[0].metrics.relative_error, 5e-3);
+  EXPECT_TRUE(r.warnings.empty());
 }
 
 }  // namespace
