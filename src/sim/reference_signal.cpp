@@ -5,16 +5,35 @@
 
 namespace mrac {
 
+namespace {
+
+// Square wave: the half-period index of w t + phase decides the sign. `slack` (relative) moves
+// a point that rounding left just before an edge onto the edge's new value.
+double square(const SignalSpec& s, double t, double slack) {
+  const double x = (2 * M_PI * s.frequency * t + s.phase) / M_PI;
+  const long k = static_cast<long>(std::floor(x + slack * std::max(1.0, std::abs(x))));
+  return s.offset + (((k % 2) + 2) % 2 == 0 ? s.amplitude : -s.amplitude);
+}
+
+}  // namespace
+
 double evaluate_signal(const SignalSpec& s, double t) {
-  if (s.kind == SignalKind::step) return t >= s.time ? s.amplitude : 0.0;
+  // At an edge t_k = (k pi - phase)/w, w t_k + phase rounds to within a few ulps of k pi, on
+  // either side; the 1e-9 slack matches the simulator's merging of boundaries.
+  if (s.kind == SignalKind::square) return square(s, t, 1e-9);
+  return evaluate_signal(s, t, t);
+}
+
+double evaluate_signal(const SignalSpec& s, double t, double piece_time) {
+  if (s.kind == SignalKind::step) return piece_time >= s.time ? s.amplitude : 0.0;
   if (s.kind == SignalKind::steps) {
     double v = 0;
-    for (std::size_t i = 0; i < s.times.size() && t >= s.times[i]; ++i) v = s.values[i];
+    for (std::size_t i = 0; i < s.times.size() && piece_time >= s.times[i]; ++i) v = s.values[i];
     return v;
   }
+  if (s.kind == SignalKind::square) return square(s, piece_time, 0.0);
   const double w = 2 * M_PI * s.frequency;
   if (s.kind == SignalKind::sine) return s.offset + s.amplitude * std::sin(w * t + s.phase);
-  if (s.kind == SignalKind::square) return s.offset + (std::sin(w * t + s.phase) >= 0 ? s.amplitude : -s.amplitude);
   if (s.kind == SignalKind::sines) {
     double v = s.offset;
     for (std::size_t i = 0; i < s.amplitudes.size(); ++i)

@@ -93,10 +93,11 @@ class ClosedLoop {
     return x;
   }
 
-  // Called before integrating [t0, t1]: the signals' left limit at t1 is used at t1 itself, so
-  // a jump at t1 belongs to the next segment; plant parameters and sampled values are frozen.
+  // Called before integrating [t0, t1]: the pieces of piecewise signals are those of the
+  // segment's inside, so a jump at t0 or t1 never leaks into it; plant parameters and sampled
+  // values are frozen for the segment.
   void begin_segment(const State& x, double t0, double t1) {
-    segment_end_ = std::nextafter(t1, t0);
+    segment_mid_ = 0.5 * (t0 + t1);
     if (s_.payload_time >= 0 && t0 >= s_.payload_time && !payload_applied_) {
       theta_plant_ = d_.robot.theta + s_.payload_delta_theta;
       payload_applied_ = true;
@@ -163,14 +164,11 @@ class ClosedLoop {
       y_held_[i] = quantize(y, s_.quantization[i]);
     }
     // Torque computed from the new sample, held until the next one (zero-order hold).
-    const double saved_end = segment_end_;
-    segment_end_ = t;
     reference_outputs(x.data(), t);
     in_.t = t;
     in_.q = y_held_;
     for (int i = 0; i < n_; ++i) in_.qdot[i] = x[static_cast<std::size_t>(n_ + i)];
     controller_->evaluate(in_, x.data() + ctrl_offset_, scratch_dx(), u_held_);
-    segment_end_ = saved_end;
   }
 
   double* scratch_dx() {
@@ -179,11 +177,10 @@ class ClosedLoop {
   }
 
   void reference_outputs(const double* x, double t) {
-    const double te = std::min(t, segment_end_);
     for (int i = 0; i < n_; ++i) {
       const ReferenceModel& rm = refs_[static_cast<std::size_t>(i)];
       const Eigen::Map<const Eigen::VectorXd> z(x + 2 * n_ + ref_offset_[static_cast<std::size_t>(i)], rm.order);
-      in_.r[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], te);
+      in_.r[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], t, segment_mid_);
       in_.qd[i] = rm.c0.dot(z);
       in_.qd_dot[i] = rm.c1.dot(z);
       in_.qd_ddot[i] = rm.c2.dot(z) + rm.c2b * in_.r[i];
@@ -219,7 +216,7 @@ class ClosedLoop {
   Eigen::LDLT<Eigen::MatrixXd> ldlt_;
   std::vector<double> scratch_;
   std::mt19937_64 rng_;
-  double segment_end_ = 0;
+  double segment_mid_ = 0;
   bool payload_applied_ = false;
   long rhs_count_ = 0, rhs_budget_ = 0;
 };

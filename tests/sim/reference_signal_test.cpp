@@ -99,13 +99,6 @@ TEST(SimReferenceSignal, SquareBreakpointsFollowThePhase) {
 }
 
 TEST(SimReferenceSignal, SquareTakesItsNewValueAtEachBreakpoint) {
-  GTEST_SKIP() << "BUG: evaluate_signal(square, t_k) at the breakpoints t_k = (k pi - phase) / w returned by "
-                  "signal_breakpoints() gives the value before the jump (sin(w t_k + phase) rounds to a "
-                  "tiny number of the old sign: sin(pi) = +1.2e-16, sin(2 pi) = -2.4e-16), unlike step and "
-                  "steps, which are right-continuous. For 1 Hz, phase 0: r(0.5) = +1 (should be -1), "
-                  "r(1) = -1 (should be +1), every edge in (0, 3). The simulator evaluates r at the start "
-                  "of each segment and at each sample, so the controller sees the old value there (see "
-                  "SimSampled.SquareWaveEqualsTheSameSignalGivenAsSteps for the effect).";
   // Like the step (right-continuous), the value at a jump time must be the value after it:
   // the simulator starts each segment at a breakpoint and evaluates r there.
   const SignalSpec s = periodic("square", 1.0, 1.0, 0.0, 0.0);

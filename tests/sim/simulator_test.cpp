@@ -338,15 +338,6 @@ TEST(SimSampled, SmallSamplingPeriodApproachesTheContinuousRun) {
 }
 
 TEST(SimSampled, SquareWaveEqualsTheSameSignalGivenAsSteps) {
-  GTEST_SKIP() << "BUG: evaluate_signal(square) at its own breakpoints returns the value before the jump "
-                  "(sin(2 pi f t_k + phase) rounds to +-1e-16 with the old sign, e.g. sin(pi) = +1.2e-16 at "
-                  "t = 0.5 s for 1 Hz), and ClosedLoop::sample() evaluates r exactly at the sample time: when "
-                  "an edge falls on a sample instant the held torque uses the old r for a whole sampling "
-                  "period. Measured here (Ts = 0.01, 1 Hz, amplitude 1): u1 at t = 0.5 is 69.4 N m instead "
-                  "of -698 N m, and e differs from the equivalent 'steps' run by up to 0.57 rad. The "
-                  "continuous run is affected only at integration-tolerance level (first RK stage of each "
-                  "segment; the logged r at the edge rows is the old value). See "
-                  "SimReferenceSignal.SquareTakesItsNewValueAtEachBreakpoint.";
   // A square wave (1 Hz, amplitude 1) and the steps that describe the same r(t) must give the
   // same sampled run: the sample at each edge (0.5, 1, 1.5 s are multiples of Ts) has to see
   // the new value of r, as it does for steps.
