@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "config/design.h"
+#include "identify/identify_command.h"
 #include "io/output_dir.h"
 #include "sim/reproduction.h"
 #include "sim/simulation_outputs.h"
@@ -112,6 +113,13 @@ int main(int argc, char** argv) {
   tune->footer("Writes tuned.json (the design with the tuned values), report.json, cost_history.csv,\n"
                "before.csv/after.csv and plots. Schema of the tune section: docs/tuning.md.");
 
+  std::string id_design, id_out;
+  auto* identify = app.add_subcommand("identify", "Identify the robot's parameters from logged data (Ceres)");
+  identify->add_option("design", id_design, "Design file with robot and identify sections")->required();
+  identify->add_option("--out", id_out, "Output folder (replaced atomically at the end)")->required();
+  identify->footer("Writes identified.json (theta, theta_std, friction, armature, torque errors, condition\n"
+                   "number, solver summary), report.md, fit.csv and plots. Schema: docs/identification.md.");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -123,6 +131,7 @@ int main(int argc, char** argv) {
     if (*simulate) return run_simulate(sim_design, sim_out);
     if (*reproduce) return run_reproduce(repro_data, repro_out);
     if (*tune) return run_tune(tune_design, tune_out, tune_quiet);
+    if (*identify) return mrac::run_identify_command(id_design, id_out);
   } catch (const mrac::InputError& e) {
     std::cerr << "mrac: error: " << e.what() << "\n";
     return 2;

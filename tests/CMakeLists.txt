@@ -10,6 +10,8 @@ add_executable(mrac_tests
 )
 include(${CMAKE_CURRENT_SOURCE_DIR}/identify/tests.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/sim/tests.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/reliability/tests.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/tune/tests.cmake OPTIONAL)
 target_link_libraries(mrac_tests PRIVATE mrac::toolkit GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(mrac_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(mrac_tests PRIVATE -Wall -Wextra)
