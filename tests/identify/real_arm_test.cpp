@@ -8,10 +8,11 @@
 // (the README rounds to 0.1 pt and 0.001 N m; the rest allows for the free choices of filter edge
 // handling). (2) Our 10-parameter least-squares fit on 02 must reproduce the README's OLS theta.
 // (3) Regression guard: our validation errors may not exceed what this implementation achieved
-// (docs/real_arm.md) by more than 0.3 pt. The computation is deterministic (same data, same
-// linear algebra: reruns agree to 1e-12); 0.3 pt is about 1-2 % of each figure, above the drift
-// that harmless changes of edge handling cause (< 0.1 pt) and far below the differences between
-// modelling choices (no armature: +1.3 to +2.2 pt; 4 Hz cutoff: up to +9 pt).
+// (docs/real_arm.md) by more than 0.5 pt. The computation is deterministic (same data, same
+// linear algebra: reruns agree to 1e-12); 0.5 pt is 2-4 % of each figure, above the drift that a
+// harmless change of filter edge handling causes (odd-extension padding 15 -> 150 samples moves
+// the figures by up to 0.3 pt) and well below the differences between modelling choices (no
+// armature: +1.3 to +2.2 pt; 4 Hz cutoff: up to +9.4 pt).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -42,6 +43,8 @@ identify::IdentificationResult run_design(const std::string& name) {
 }
 
 double pct(double x) { return 100 * x; }
+
+constexpr double kGuard = 0.5;  // percentage points, see the header comment
 
 TEST(IdentifyRealArm, PublisherModelReproducesTheReadmeErrors) {
   REQUIRE_ARM_DATA();
@@ -78,12 +81,12 @@ TEST(IdentifyRealArm, FitOnTrajectory02) {
   EXPECT_TRUE(matrices_near(r.estimate.phi.head(5), readme.head(5), 5e-6));
   EXPECT_EQ(r.excitation.rank, 10);
   EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
-  // Achieved (docs/real_arm.md): 02 17.5 %, 01 28.8 %, 12 24.2 %, 13 17.8 %; guard +0.3 pt.
-  EXPECT_LE(pct(r.identification_stacked.relative_error), 17.5 + 0.3);
+  // Achieved (docs/real_arm.md): 02 17.5 %, 01 28.8 %, 12 24.2 %, 13 17.8 %; guard +0.5 pt.
+  EXPECT_LE(pct(r.identification_stacked.relative_error), 17.5 + kGuard);
   ASSERT_EQ(r.validation.size(), 3u);
-  EXPECT_LE(pct(r.validation[0].metrics.relative_error), 28.8 + 0.3);
-  EXPECT_LE(pct(r.validation[1].metrics.relative_error), 24.2 + 0.3);
-  EXPECT_LE(pct(r.validation[2].metrics.relative_error), 17.8 + 0.3);
+  EXPECT_LE(pct(r.validation[0].metrics.relative_error), 28.8 + kGuard);
+  EXPECT_LE(pct(r.validation[1].metrics.relative_error), 24.2 + kGuard);
+  EXPECT_LE(pct(r.validation[2].metrics.relative_error), 17.8 + kGuard);
   // It beats the publisher's model on 01 (30.5 %).
   EXPECT_LT(r.validation[0].metrics.relative_error, r.comparisons[0].validation[0].relative_error);
 }
@@ -92,11 +95,11 @@ TEST(IdentifyRealArm, FitOn02And12MatchesOrBeatsThePublisherOnHeldOutLogs) {
   REQUIRE_ARM_DATA();
   const auto r = run_design("identify_double_pendulum_02_12.json");
   ASSERT_EQ(r.validation.size(), 2u);  // 01, 13
-  // Achieved: 01 27.3 %, 13 13.0 % (publisher 30.5 %, 13.0 %); guard +0.3 pt.
-  EXPECT_LE(pct(r.validation[0].metrics.relative_error), 27.3 + 0.3);
-  EXPECT_LE(pct(r.validation[1].metrics.relative_error), 13.0 + 0.3);
-  EXPECT_LE(pct(r.identification[0].metrics.relative_error), 18.6 + 0.3);
-  EXPECT_LE(pct(r.identification[1].metrics.relative_error), 21.3 + 0.3);
+  // Achieved: 01 27.3 %, 13 13.0 % (publisher 30.5 %, 13.0 %); guard +0.5 pt.
+  EXPECT_LE(pct(r.validation[0].metrics.relative_error), 27.3 + kGuard);
+  EXPECT_LE(pct(r.validation[1].metrics.relative_error), 13.0 + kGuard);
+  EXPECT_LE(pct(r.identification[0].metrics.relative_error), 18.6 + kGuard);
+  EXPECT_LE(pct(r.identification[1].metrics.relative_error), 21.3 + kGuard);
   EXPECT_LT(r.validation[0].metrics.relative_error, r.comparisons[0].validation[0].relative_error);
 }
 
