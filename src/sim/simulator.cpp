@@ -297,9 +297,14 @@ std::vector<std::string> log_columns(const Design& d) {
   return c;
 }
 
-SimulationResult simulate(const Design& design, const LogSink& sink) {
+void validate_simulation(const Design& design) {
   if (!design.has_scenario) fail(design.source + ": scenario", "is required for simulation but missing");
   if (design.reference_models.empty()) fail(design.source + ": reference_model", "is required for simulation but missing");
+  ClosedLoop check(design);
+}
+
+SimulationResult simulate(const Design& design, const LogSink& sink) {
+  validate_simulation(design);
   const ScenarioSpec& s = design.scenario;
   ClosedLoop loop(design);
   const int n = loop.dof();

@@ -53,4 +53,8 @@ std::vector<std::string> log_columns(const Design& design);
 // is reported in the result, not thrown. Re-entrant: all state is local to the call.
 SimulationResult simulate(const Design& design, const LogSink& sink = {});
 
+// Builds everything a simulation needs (model, synthesized controller, reference models) and
+// throws the InputError simulate() would, without integrating.
+void validate_simulation(const Design& design);
+
 }  // namespace mrac

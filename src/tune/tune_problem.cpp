@@ -104,7 +104,7 @@ TuneProblem::TuneProblem(const Design& design, TuneSpec spec)
       std::vector<double> y = x;
       y[i] = bound;
       try {
-        parse_design(design_text(y), source_, directory_);
+        validate_simulation(parse_design(design_text(y), source_, directory_));
       } catch (const InputError& e) {
         fail(source_ + ": tune.variables[" + std::to_string(i) + "]",
              "at its bound " + format_number(bound) + " the design is invalid: " + e.what());
@@ -114,7 +114,7 @@ TuneProblem::TuneProblem(const Design& design, TuneSpec spec)
   for (const auto* set : {&spec_.scenarios, &spec_.held_out})
     for (const auto& sc : *set) {
       try {
-        parse_design(design_text(x, sc.patch_json), source_, directory_);
+        validate_simulation(parse_design(design_text(x, sc.patch_json), source_, directory_));
       } catch (const InputError& e) {
         fail(source_ + ": tune scenario \"" + sc.name + "\"", std::string("its patched scenario is invalid: ") + e.what());
       }
@@ -134,7 +134,9 @@ std::vector<double> TuneProblem::from_unit(const std::vector<double>& u) const {
     const double t = std::clamp(u[i], 0.0, 1.0);
     x[i] = v.log ? std::exp(std::log(v.lower) + t * (std::log(v.upper) - std::log(v.lower)))
                  : v.lower + t * (v.upper - v.lower);
-    x[i] = std::clamp(x[i], v.lower, v.upper);  // exp/log rounding at the ends
+    if (t == 0.0) x[i] = v.lower;  // exact at the ends, whatever exp(log()) rounds to
+    if (t == 1.0) x[i] = v.upper;
+    x[i] = std::clamp(x[i], v.lower, v.upper);
   }
   return x;
 }
