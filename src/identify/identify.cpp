@@ -70,7 +70,12 @@ std::string rms_cell(const Metrics& m) {
 IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
   const auto start = std::chrono::steady_clock::now();
   IdentificationResult result;
-  const auto model = make_robot_model(design.robot);
+  std::unique_ptr<RobotModel> model;
+  try {
+    model = make_robot_model(design.robot);
+  } catch (const InputError& e) {
+    throw InputError(design.source + ": " + e.where(), e.rule());
+  }
   const int n = model->dof(), p = model->num_parameters();
   result.layout = make_layout(n, p, spec);
   result.friction = spec.friction;
@@ -252,7 +257,11 @@ std::string result_report(const Design& design, const IdentifySpec& spec, const 
   if (pre.filter.enabled)
     os << "; Butterworth order " << pre.filter.order << ", cutoff " << pre.filter.cutoff << " Hz, forward-backward on q"
        << (pre.filter.torque ? " and tau" : "");
-  os << "; central differences; trim " << pre.trim << " s; decimate " << pre.decimate << ".\n\n";
+  bool logged_qdot = true, logged_qddot = true;
+  for (const auto* group : {&spec.logs, &spec.validation})
+    for (const auto& log : *group) logged_qdot &= !log.qdot.empty(), logged_qddot &= !log.qddot.empty();
+  os << "; qdot " << (logged_qdot ? "logged" : "by central differences") << ", qddot "
+     << (logged_qddot ? "logged" : "by central differences") << "; trim " << pre.trim << " s; decimate " << pre.decimate << ".\n\n";
   os << "## Parameters\n\nstd: from the Ceres covariance, white residuals assumed; std (corr.): times sqrt("
      << fixed(r.correlation_factor, 4) << "), the variance inflation for the residuals' measured autocorrelation.\n\n";
   os << "| parameter | estimate | std | std (corr.) | OLS | initial |\n|---|---|---|---|---|---|\n";

@@ -238,5 +238,47 @@ TEST(IdentifySynthetic, PhysicalConstraintKeepsMassMatrixPositiveDefinite) {
   EXPECT_LT(max_relative_error(free.estimate.phi, arm.theta), 1e-6);
 }
 
+// A log in another convention (joint 2 reversed, joint 1 shifted by 0.3 rad) mapped back by
+// sign and offset gives the same exact fit: 1e-6 as for the noiseless case.
+TEST(IdentifySynthetic, SignAndOffsetMapALogInAnotherConvention) {
+  const std::string dir = temp_dir("identify_sign");
+  const SyntheticArm arm = arm_with_friction();
+  SyntheticOptions o;
+  o.sign << 1, -1;
+  o.offset << 0.3, 0;
+  write_synthetic_log(dir + "/arm.csv", arm, o);
+  const auto r = run(dir, arm.theta,
+                     std::string(R"("log": {"file": "arm.csv", "sign": [1, -1], "offset": [0.3, 0], )") + kAnalyticColumns +
+                         "}, " + kFullModel);
+  EXPECT_LT(max_relative_error(r.estimate.phi, true_phi(arm)), 1e-6) << r.estimate.phi.transpose();
+  // Without the mapping the fit is visibly wrong.
+  const auto wrong = run(dir, arm.theta, std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + "}, " + kFullModel);
+  EXPECT_GT(wrong.identification_stacked.relative_error, 0.01);
+}
+
+// Uneven time stamps (+-30 % jitter on 2 ms) resampled onto the 2 ms grid by linear
+// interpolation, then decimated by 4. Interpolation errs by at most h^2/8 |x''|, relative
+// (w h)^2 / 8 = 3e-5 at the fastest component (1.3 Hz); tolerance 2e-4 on theta (about 7 times
+// that) and 3e-3 on friction and armature, whose columns are 10 to 50 times smaller and whose
+// Coulomb column has slope 1/v0 = 20 s/rad near rest (measured: 4e-4 and 1.3e-3).
+TEST(IdentifySynthetic, ResamplingUnevenStampsAndDecimation) {
+  const std::string dir = temp_dir("identify_resample");
+  const SyntheticArm arm = arm_with_friction();
+  SyntheticOptions o;
+  o.dt = 2e-3;
+  o.duration = 10;
+  o.jitter = 0.3;
+  write_synthetic_log(dir + "/arm.csv", arm, o);
+  const std::string log = std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + "}, " + kFullModel;
+  // Analytic qdot, qddot and no filter: uneven stamps are fine as they are.
+  EXPECT_LT(max_relative_error(run(dir, arm.theta, log).estimate.phi, true_phi(arm)), 1e-6);
+  const auto r = run(dir, arm.theta, log + R"(, "preprocess": {"resample_dt": 0.002, "decimate": 4})");
+  ASSERT_EQ(r.identification.size(), 1u);
+  EXPECT_NEAR(static_cast<double>(r.identification[0].log.t.size()), 5000 / 4.0, 1.0);
+  EXPECT_NEAR(r.identification[0].log.t[1] - r.identification[0].log.t[0], 0.008, 1e-12);
+  EXPECT_LT(max_relative_error(r.estimate.phi.head(5), arm.theta), 2e-4) << r.estimate.phi.transpose();
+  EXPECT_LT(max_relative_error(r.estimate.phi.tail(5), true_phi(arm).tail(5)), 3e-3) << r.estimate.phi.transpose();
+}
+
 }  // namespace
 }  // namespace mrac::testing

@@ -35,7 +35,7 @@ void write_synthetic_log(const std::string& path, const SyntheticArm& arm, const
   Eigen::MatrixXd Y(2, 5);
   std::vector<double> row;
   for (long i = 0; i < n; ++i) {
-    const double t = static_cast<double>(i) * o.dt;
+    const double t = (static_cast<double>(i) + (o.jitter > 0 ? o.jitter * (2 * uniform(rng) - 1) : 0.0)) * o.dt;
     evaluate(arm.joint1, t, q[0], qd[0], qdd[0]);
     evaluate(arm.joint2, t, q[1], qd[1], qdd[1]);
     model.regressor(q, qd, qdd, Y);
@@ -46,9 +46,11 @@ void write_synthetic_log(const std::string& path, const SyntheticArm& arm, const
       if (o.outlier_fraction > 0 && uniform(rng) < o.outlier_fraction)
         tau[j] += (uniform(rng) < 0.5 ? -1 : 1) * o.outlier_size;
     }
-    row = {t, q[0] + o.q_noise * gauss(rng), q[1] + o.q_noise * gauss(rng)};
-    if (o.derivatives) row.insert(row.end(), {qd[0], qd[1], qdd[0], qdd[1]});
-    row.insert(row.end(), {tau[0], tau[1]});
+    // The log's convention: q_log = (q_model - offset) / sign; derivatives and torque / sign.
+    const Eigen::Vector2d s = o.sign;
+    row = {t, (q[0] + o.q_noise * gauss(rng) - o.offset[0]) / s[0], (q[1] + o.q_noise * gauss(rng) - o.offset[1]) / s[1]};
+    if (o.derivatives) row.insert(row.end(), {qd[0] / s[0], qd[1] / s[1], qdd[0] / s[0], qdd[1] / s[1]});
+    row.insert(row.end(), {tau[0] / s[0], tau[1] / s[1]});
     out.row(row.data(), row.size());
   }
   out.close();

@@ -28,6 +28,8 @@ struct SyntheticOptions {
   double tau_noise = 0, q_noise = 0;      // Gaussian std [N m], [rad]
   double outlier_fraction = 0, outlier_size = 0;  // share of samples with +-outlier_size on tau
   unsigned seed = 1;
+  double jitter = 0;                      // time stamps i dt + U(-jitter, jitter) dt
+  Eigen::Vector2d sign = Eigen::Vector2d::Ones(), offset = Eigen::Vector2d::Zero();  // written: (q - offset) / sign
   bool derivatives = true;                // write vel*/acc* columns
 };
 
