@@ -49,7 +49,7 @@ constexpr double kGuard = 0.5;  // percentage points, see the header comment
 TEST(IdentifyRealArm, PublisherModelReproducesTheReadmeErrors) {
   REQUIRE_ARM_DATA();
   const auto r = run_design("identify_double_pendulum.json");
-  ASSERT_EQ(r.comparisons.size(), 2u);
+  ASSERT_EQ(r.comparisons.size(), 3u);  // model_3.0, model_3.1, README OLS
   const auto& pub = r.comparisons[0];
   // README table, "publisher model_3.0": per log (02, 01, 12, 13) RMS joint 1, joint 2, relative.
   const double expected[4][3] = {{0.102, 0.082, 21.5}, {0.128, 0.073, 30.5}, {0.117, 0.131, 21.9}, {0.109, 0.090, 13.0}};
@@ -87,6 +87,10 @@ TEST(IdentifyRealArm, FitOnTrajectory02) {
   EXPECT_LE(pct(r.validation[0].metrics.relative_error), 28.8 + kGuard);
   EXPECT_LE(pct(r.validation[1].metrics.relative_error), 24.2 + kGuard);
   EXPECT_LE(pct(r.validation[2].metrics.relative_error), 17.8 + kGuard);
+  // The README's OLS parameters (as printed, rounded) give our fit's errors to 0.1 pt.
+  ASSERT_EQ(r.comparisons.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k)
+    EXPECT_NEAR(pct(r.comparisons[2].validation[k].relative_error), pct(r.validation[k].metrics.relative_error), 0.1);
   // It beats the publisher's model on 01 (30.5 %).
   EXPECT_LT(r.validation[0].metrics.relative_error, r.comparisons[0].validation[0].relative_error);
 }
