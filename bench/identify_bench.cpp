@@ -3,7 +3,8 @@
 // differences, trimming, the regression (5 rigid-body + 4 friction + 1 armature parameters), the
 // OLS initial guess, the Ceres fit and its covariance. Output files are not written.
 // The log (2 ms samples, 200 s, sum-of-sines motion of the paper's arm, tau = Y theta + friction)
-// is synthesized once into a temporary folder.
+// is synthesized once into a temporary folder. Built into mrac_bench (bench/CMakeLists.txt), whose
+// main comes from benchmark::benchmark_main.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -20,13 +21,20 @@
 
 namespace {
 
+// A temporary folder for the synthesized log, removed at exit.
+struct BenchDir {
+  std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("mrac_identify_bench_" + std::to_string(::getpid()));
+  BenchDir() { std::filesystem::create_directories(path); }
+  ~BenchDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path, ignored);
+  }
+};
+
 const std::filesystem::path& bench_dir() {
-  static const std::filesystem::path dir = [] {
-    const auto d = std::filesystem::temp_directory_path() / ("mrac_identify_bench_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const BenchDir dir;
+  return dir.path;
 }
 
 void write_log(const std::string& path, long samples) {
@@ -92,5 +100,3 @@ void BM_identify_1e5_huber(benchmark::State& state) { identify_1e5(state, R"({"t
 
 BENCHMARK(BM_identify_1e5)->Name("identify_1e5")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_identify_1e5_huber)->Name("identify_1e5_huber")->Unit(benchmark::kMillisecond)->UseRealTime();
-
-BENCHMARK_MAIN();
