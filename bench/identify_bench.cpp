@@ -98,5 +98,5 @@ void BM_identify_1e5_huber(benchmark::State& state) { identify_1e5(state, R"({"t
 
 }  // namespace
 
-BENCHMARK(BM_identify_1e5)->Name("identify_1e5")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_identify_1e5_huber)->Name("identify_1e5_huber")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_identify_1e5)->Name("identify_1e5")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_identify_1e5_huber)->Name("identify_1e5_huber")->Unit(benchmark::kMillisecond);
