@@ -153,16 +153,18 @@ TEST(IdentifySynthetic, NoisyPositionsThroughTheFullPreprocessingChain) {
       << raw.estimate.phi.transpose();
 }
 
-// 3 % of the torque samples carry +-3 N m spikes on top of 0.02 N m noise. Least squares is
-// pulled by them; Huber (scale 0.1 N m, five noise std) is not. Stated: Huber within 0.5 % of
-// theta, least squares at least three times worse.
+// 3 % of the torque samples carry +-30 N m spikes (about a fifth of the torque RMS) on top of
+// 0.02 N m noise. Least squares is pulled by them; Huber and Cauchy (scale 0.1 N m, five noise
+// std) are not. Measured: least squares 7e-3 relative error on theta, Huber and Cauchy 2e-5 (the
+// noise-limited level). Stated: robust losses within 2e-4 (10 times their measured error), least
+// squares above 2e-3 and at least 10 times worse.
 TEST(IdentifySynthetic, RobustLossRejectsOutliersThatPullLeastSquares) {
   const std::string dir = temp_dir("identify_outliers");
   const SyntheticArm arm = arm_with_friction();
   SyntheticOptions o;
   o.tau_noise = 0.02;
   o.outlier_fraction = 0.03;
-  o.outlier_size = 3;
+  o.outlier_size = 30;
   o.seed = 7;
   write_synthetic_log(dir + "/arm.csv", arm, o);
   const std::string log = std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + "}, " + kFullModel;
@@ -172,18 +174,21 @@ TEST(IdentifySynthetic, RobustLossRejectsOutliersThatPullLeastSquares) {
   const double e_plain = max_relative_error(plain.estimate.phi.head(5), arm.theta);
   const double e_huber = max_relative_error(huber.estimate.phi.head(5), arm.theta);
   const double e_cauchy = max_relative_error(cauchy.estimate.phi.head(5), arm.theta);
-  EXPECT_LT(e_huber, 5e-3);
-  EXPECT_LT(e_cauchy, 5e-3);
-  EXPECT_GT(e_plain, 3 * e_huber) << "plain " << e_plain << " huber " << e_huber;
+  EXPECT_LT(e_huber, 2e-4);
+  EXPECT_LT(e_cauchy, 2e-4);
+  EXPECT_GT(e_plain, 2e-3);
+  EXPECT_GT(e_plain, 10 * e_huber) << "plain " << e_plain << " huber " << e_huber;
 }
 
-// A single low-amplitude sine, the same on both joints: cos q2 ~ 1 and q2'' proportional to q1'',
-// so the inertial columns are nearly collinear. The run must say so.
+// A single low-amplitude sine (0.02 rad), the same on both joints: cos q2 ~ 1 and q2''
+// proportional to q1'', so the inertial columns are nearly collinear (so are the gravity
+// columns). The condition number (measured 1.5e4, growing as 1/amplitude^2) must exceed the
+// warning threshold 1e3, and the run must say so.
 TEST(IdentifySynthetic, PoorlyExcitingLogIsFlagged) {
   const std::string dir = temp_dir("identify_poor");
   SyntheticArm arm;
-  arm.joint1 = {{0.05, 0.5, 0.0}};
-  arm.joint2 = {{0.05, 0.5, 0.0}};
+  arm.joint1 = {{0.02, 0.5, 0.0}};
+  arm.joint2 = {{0.02, 0.5, 0.0}};
   write_synthetic_log(dir + "/arm.csv", arm, {});
   const auto r = run(dir, arm.theta, std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + R"(}, "plots": false)");
   EXPECT_GT(r.excitation.condition_number, identify::kConditionWarning);
