@@ -7,6 +7,7 @@ add_executable(mrac_tests
   robot/two_link_planar_test.cpp
   synth/mrac_synthesis_test.cpp
   apps/cli_test.cpp
+  apps/pipeline_test.cpp
 )
 include(${CMAKE_CURRENT_SOURCE_DIR}/identify/tests.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/sim/tests.cmake OPTIONAL)

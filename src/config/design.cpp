@@ -435,6 +435,13 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const std::
   }
   if (auto x = r.find("divergence_bound")) s.divergence_bound = positive(*x);
   if (auto x = r.find("settling_tolerance")) s.settling_tolerance = positive(*x);
+  if (auto ln = r.find("log_noise")) {
+    ObjectReader lr(*ln);
+    s.log_noise_q = non_negative(lr.at("q_std"));
+    s.log_noise_u = non_negative(lr.at("u_std"));
+    s.log_noise_seed = static_cast<unsigned long long>(lr.at("seed").integer());
+    lr.finish();
+  }
   r.finish();
   return s;
 }

@@ -101,6 +101,11 @@ struct ScenarioSpec {
   Eigen::VectorXd payload_delta_theta;  // change of the plant's theta at payload_time
   double divergence_bound = 1e3;        // |q| [rad] or |qdot| [rad/s] beyond it: diverged
   double settling_tolerance = 0.02;     // [rad]
+  // Measurement noise added to extra log columns q_meas<i>, u_meas<i> (for identification
+  // examples); the simulation itself is unaffected. 0: no such columns.
+  double log_noise_q = 0;               // [rad]
+  double log_noise_u = 0;               // [N m]
+  unsigned long long log_noise_seed = 1;
 };
 
 struct Design {

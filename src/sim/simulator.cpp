@@ -294,6 +294,9 @@ std::vector<std::string> log_columns(const Design& d) {
   for (const char* name : {"r", "q", "qdot", "q_ref", "e", "u", "qhat_dot"})
     for (int i = 1; i <= n; ++i) c.push_back(name + std::to_string(i));
   for (Eigen::Index j = 1; j <= d.robot.theta.size(); ++j) c.push_back("theta_hat" + std::to_string(j));
+  if (d.scenario.log_noise_q > 0 || d.scenario.log_noise_u > 0)
+    for (const char* name : {"q_meas", "u_meas"})
+      for (int i = 1; i <= n; ++i) c.push_back(name + std::to_string(i));
   return c;
 }
 
@@ -319,6 +322,10 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
   Eigen::VectorXd e(n), vel(n), th(design.robot.theta.size());
   long next_out = 0;  // index of the next output time k * output_interval
   const Controller& ctrl = loop.controller();
+  const bool log_noise = s.log_noise_q > 0 || s.log_noise_u > 0;
+  std::mt19937_64 log_rng(s.log_noise_seed);
+  std::normal_distribution<double> q_noise(0.0, s.log_noise_q > 0 ? s.log_noise_q : 1.0);
+  std::normal_distribution<double> u_noise(0.0, s.log_noise_u > 0 ? s.log_noise_u : 1.0);
 
   auto record = [&](const State& xs, double t) {
     for (int i = 0; i < n; ++i)
@@ -340,6 +347,10 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     for (int i = 0; i < n; ++i) row[c++] = vel[i];
     ctrl.theta_hat(xs.data() + (xs.size() - static_cast<std::size_t>(ctrl.num_states())), th);
     for (Eigen::Index j = 0; j < th.size(); ++j) row[c++] = th[j];
+    if (log_noise) {
+      for (int i = 0; i < n; ++i) row[c++] = xs[static_cast<std::size_t>(i)] + (s.log_noise_q > 0 ? q_noise(log_rng) : 0.0);
+      for (int i = 0; i < n; ++i) row[c++] = u[i] + (s.log_noise_u > 0 ? u_noise(log_rng) : 0.0);
+    }
     metrics.add(t, e, u);
     if (sink) sink(row);
     result.end_time = t;
