@@ -1,6 +1,7 @@
 // run_identify_command: the files it writes, atomically, and its refusal of bad input.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -73,6 +74,29 @@ TEST(IdentifyCommand, WritesIdentifiedJsonReportFitAndPlots) {
       }
     }
   }
+}
+
+// Without gnuplot on PATH: a note on stderr, the data still written, no plots.
+TEST(IdentifyCommand, WithoutGnuplotWritesTheDataAndSaysSo) {
+  const std::string dir = temp_dir("identify_command_nognuplot");
+  SyntheticArm arm;
+  SyntheticOptions o;
+  o.duration = 4;
+  o.derivatives = false;
+  write_synthetic_log(dir + "/arm.csv", arm, o);
+  write_synthetic_log(dir + "/val.csv", arm, o);
+  write_text(dir + "/design.json", synthetic_design(arm.theta, body(true)));
+  const std::string saved = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", (dir + "/no-such-bin").c_str(), 1);
+  ::testing::internal::CaptureStderr();
+  const int status = run_identify_command(dir + "/design.json", dir + "/out");
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  ::setenv("PATH", saved.c_str(), 1);
+  EXPECT_EQ(status, 0);
+  EXPECT_NE(err.find("gnuplot is not on PATH"), std::string::npos) << err;
+  EXPECT_TRUE(fs::exists(dir + "/out/identified.json"));
+  EXPECT_TRUE(fs::exists(dir + "/out/fit.csv"));
+  EXPECT_FALSE(fs::exists(dir + "/out/fit_0_arm.png"));
 }
 
 // A bad design leaves the previous result untouched and no staging folder behind.
