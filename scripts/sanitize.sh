@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Builds the test suite with AddressSanitizer + UndefinedBehaviorSanitizer in build/asan and runs
+# it with ctest. Any sanitizer report aborts the process (-fno-sanitize-recover=all), so a finding
+# is a failing test. See docs/reliability.md.
+#
+#   bash scripts/sanitize.sh              # configure, build, run every test
+#   CXX=clang++-14 bash scripts/sanitize.sh
+#   SANITIZE_JOBS=1 bash scripts/sanitize.sh
+#
+# Tests excluded here (regular expression on ctest names, documented in docs/reliability.md):
+# the long/large runs (Reliability*Long*, run unsanitized by ctest in build/release) and the
+# real-arm identification that needs data outside the repository. Override with SANITIZE_EXCLUDE.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+CXX="${CXX:-g++}"
+JOBS="${SANITIZE_JOBS:-$(nproc)}"
+EXCLUDE="${SANITIZE_EXCLUDE:-ReliabilityLong}"
+# Debug keeps assertions (Eigen index checks) on; -O1 keeps the run time bearable.
+FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all"
+cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DCMAKE_CXX_COMPILER="$CXX" \
+  -DCMAKE_CXX_FLAGS="$FLAGS" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DMRAC_BUILD_BENCH=OFF -DMRAC_BUILD_FUZZ=OFF >/dev/null
+cmake --build build/asan -j "$JOBS" --target mrac mrac_tests
+# halt_on_error: the first report ends the process; detect_leaks: leaks are findings too.
+# Both the test binary and the mrac processes it starts inherit these.
+export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+ctest --test-dir build/asan --output-on-failure -j "$JOBS" -E "$EXCLUDE"
