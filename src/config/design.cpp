@@ -361,6 +361,12 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const std::
   ScenarioSpec s;
   const int n = robot.joints;
   s.duration = positive(r.at("duration"));
+  // Bounds that keep every count the simulator derives (log rows, samples, its step budget)
+  // representable and the run finite: ten days of simulated time at most.
+  constexpr double kMaxDuration = 1e6;    // [s]
+  constexpr double kMaxSteps = 1e8;       // log rows or controller samples
+  require(s.duration <= kMaxDuration, r.child_path("duration"),
+          "must be <= 1e6 s (got " + format_number(s.duration) + ")");
   if (auto ref = r.find("reference")) {
     if (ref->json().is_array()) {
       const auto items = ref->elements();
@@ -400,9 +406,13 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const std::
   }
   if (auto x = r.find("output_interval")) s.output_interval = positive(*x);
   require(s.output_interval <= s.duration, r.child_path("output_interval"), "must not exceed duration");
+  require(s.duration / s.output_interval <= kMaxSteps, r.child_path("output_interval"),
+          "gives more than 1e8 log rows over the duration (got " + format_number(s.output_interval) + " s)");
   if (auto x = r.find("sampling_period")) {
     s.sampling_period = positive(*x);
     require(s.sampling_period <= s.duration, x->path(), "must not exceed duration");
+    require(s.duration / s.sampling_period <= 1e7, x->path(),
+            "gives more than 1e7 controller samples over the duration (got " + format_number(s.sampling_period) + " s)");
   }
   s.quantization = per_joint(r, "quantization", n, 0.0);
   s.torque_limit = per_joint(r, "torque_limit", n, 0.0);

@@ -53,10 +53,18 @@ Json parse_json_text(const std::string& text, const std::string& source) {
     const std::size_t byte = error.byte == 0 ? 0 : error.byte - 1;
     fail(source + ":" + line_column(text, byte), "invalid JSON: " + detail);
   } catch (const Json::exception& error) {
-    // e.g. out_of_range.406 "number overflow parsing '1e999'": not a finite double
+    // e.g. out_of_range.406 "number overflow parsing '1e999'": not a finite double. nlohmann
+    // gives no position for it: locate the quoted token in the text.
     std::string what = error.what();
     const auto bracket = what.find("] ");
-    fail(source, "invalid JSON: " + (bracket == std::string::npos ? what : what.substr(bracket + 2)));
+    const std::string detail = bracket == std::string::npos ? what : what.substr(bracket + 2);
+    std::string where = source;
+    const auto open = detail.find('\''), close = detail.rfind('\'');
+    if (open != std::string::npos && close > open + 1) {
+      const auto at = text.find(detail.substr(open + 1, close - open - 1));
+      if (at != std::string::npos) where += ":" + line_column(text, at);
+    }
+    fail(where, "invalid JSON: " + detail + " (not representable as a finite double)");
   }
 }
 

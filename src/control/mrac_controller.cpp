@@ -70,7 +70,7 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
   }
   for (int j = 0; j < p_; ++j) theta_[j] = th[j];
   model_.regressor(q, qhat_dot_, v_, Y_);
-  u.noalias() = Y_ * theta_;                                                 // eqs. (24)-(25)
+  for (int i = 0; i < n_; ++i) u[i] = Y_.row(i).dot(theta_);               // eqs. (24)-(25)
   // zeta = W_phi[Y^T] (38): one filter per (joint i, parameter j) with input Y(i, j).
   zeta_ev_.setZero();
   for (int i = 0; i < n_; ++i) {

@@ -51,13 +51,21 @@ ReferenceModel realize(const TransferFunction& W_m_raw, const std::string& where
   return rm;
 }
 
+std::unique_ptr<RobotModel> model_of(const Design& d) {
+  try {
+    return make_robot_model(d.robot);
+  } catch (const InputError& e) {
+    throw InputError(d.source + ": " + e.where(), e.rule());
+  }
+}
+
 double quantize(double x, double step) { return step > 0 ? step * std::round(x / step) : x; }
 
 // Everything one run needs; the model and specs are constant, the rest is scratch.
 class ClosedLoop {
  public:
   explicit ClosedLoop(const Design& d)
-      : d_(d), s_(d.scenario), model_(make_robot_model(d.robot)), controller_(make_controller(d, *model_)) {
+      : d_(d), s_(d.scenario), model_(model_of(d)), controller_(make_controller(d, *model_)) {
     n_ = model_->dof();
     for (int i = 0; i < n_; ++i) {
       refs_.push_back(realize(d.reference_models.at(static_cast<std::size_t>(i)),
@@ -72,7 +80,8 @@ class ClosedLoop {
       v->setZero(n_);
     D_.setZero(n_, n_);
     C_.setZero(n_, n_);
-    ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(n_);
+    llt_ = Eigen::LLT<Eigen::MatrixXd>(n_);
+    has_coulomb_ = (d.robot.coulomb.array() != 0.0).any();
     theta_plant_ = d.robot.theta;
     rng_.seed(s_.seed);
   }
@@ -137,10 +146,12 @@ class ClosedLoop {
     model_->gravity(theta_plant_, q_, g_);
     rhs_.noalias() = u_applied_ - C_ * qdot_;
     rhs_ -= g_;
-    for (int i = 0; i < n_; ++i)
-      rhs_[i] -= d_.robot.viscous[i] * qdot_[i] + d_.robot.coulomb[i] * std::tanh(qdot_[i] / d_.robot.coulomb_velocity);
-    ldlt_.compute(D_);
-    vel_ = ldlt_.solve(rhs_);
+    for (int i = 0; i < n_; ++i) {
+      rhs_[i] -= d_.robot.viscous[i] * qdot_[i];
+      if (has_coulomb_) rhs_[i] -= d_.robot.coulomb[i] * std::tanh(qdot_[i] / d_.robot.coulomb_velocity);
+    }
+    llt_.compute(D_);  // D is symmetric positive definite (checked on theta at load)
+    vel_ = llt_.solve(rhs_);
     for (int i = 0; i < n_; ++i) {
       dx[i] = qdot_[i];
       dx[n_ + i] = vel_[i];
@@ -213,7 +224,8 @@ class ClosedLoop {
   ControlInput in_;
   Eigen::VectorXd u_, u_applied_, u_held_, y_held_, q_, qdot_, rhs_, g_, vel_, theta_plant_;
   Eigen::MatrixXd D_, C_;
-  Eigen::LDLT<Eigen::MatrixXd> ldlt_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  bool has_coulomb_ = false;
   std::vector<double> scratch_;
   std::mt19937_64 rng_;
   double segment_mid_ = 0;

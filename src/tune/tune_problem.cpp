@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
+#include <limits>
 #include <cmath>
 #include <exception>
 #include <nlohmann/json.hpp>
@@ -28,9 +30,12 @@ std::vector<PathToken> parse_path(const std::string& path, const std::string& wh
       const auto close = path.find(']', i);
       if (close == std::string::npos) fail(where, "unbalanced '[' in path \"" + path + "\"");
       const std::string digits = path.substr(i + 1, close - i - 1);
-      if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
-        fail(where, "index in path \"" + path + "\" must be a whole number");
-      tokens.push_back({"", std::stoi(digits)});
+      int index = -1;
+      const auto parsed = std::from_chars(digits.data(), digits.data() + digits.size(), index);
+      if (digits.empty() || parsed.ec != std::errc() || parsed.ptr != digits.data() + digits.size() || index < 0)
+        fail(where, "index in path \"" + path + "\" must be a whole number from 0 to " +
+                        std::to_string(std::numeric_limits<int>::max()));
+      tokens.push_back({"", index});
       i = close + 1;
       if (i < path.size() && path[i] == '.') ++i;
     } else {
