@@ -16,25 +16,10 @@ namespace {
 using config::Json;
 using config::Node;
 using config::ObjectReader;
+using config::non_negative;
+using config::positive;
 using config::require;
-
-Json to_json(const Eigen::VectorXd& v) {
-  Json a = Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
-  return a;
-}
-
-double positive(const Node& node) {
-  const double x = node.number();
-  require(x > 0, node.path(), "must be > 0 (got " + format_number(x) + ")");
-  return x;
-}
-
-double non_negative(const Node& node) {
-  const double x = node.number();
-  require(x >= 0, node.path(), "must be >= 0 (got " + format_number(x) + ")");
-  return x;
-}
+using config::to_json;
 
 void require_all(const Eigen::VectorXd& v, const std::string& path, bool strictly_positive) {
   for (Eigen::Index i = 0; i < v.size(); ++i) {

@@ -211,6 +211,24 @@ void ObjectReader::finish() const {
   }
 }
 
+Json to_json(const Eigen::VectorXd& v) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+double positive(const Node& node) {
+  const double x = node.number();
+  require(x > 0, node.path(), "must be > 0 (got " + format_number(x) + ")");
+  return x;
+}
+
+double non_negative(const Node& node) {
+  const double x = node.number();
+  require(x >= 0, node.path(), "must be >= 0 (got " + format_number(x) + ")");
+  return x;
+}
+
 void require(bool cond, const std::string& path, const std::string& rule) {
   if (!cond) fail(path, rule);
 }

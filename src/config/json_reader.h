@@ -74,6 +74,12 @@ class ObjectReader {
   std::vector<std::string> known_;
 };
 
+// A JSON array of the vector's values (for outputs).
+Json to_json(const Eigen::VectorXd& v);
+// The number at node, refused unless > 0 (positive) or >= 0 (non_negative).
+double positive(const Node& node);
+double non_negative(const Node& node);
+
 // Throws unless cond; names the path and the rule.
 void require(bool cond, const std::string& path, const std::string& rule);
 // The candidate closest to word in edit distance, or "" when none is plausibly meant.

@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "config/design.h"
+#include "config/json_reader.h"
 #include "robot/robot_model.h"
 
 namespace mrac::identify {
@@ -16,11 +17,7 @@ namespace {
 
 using Json = nlohmann::json;
 
-Json vec(const Eigen::VectorXd& v) {
-  Json a = Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);  // NaN and inf become null
-  return a;
-}
+Json vec(const Eigen::VectorXd& v) { return config::to_json(v); }  // NaN and inf dump as null
 
 // Per joint: the value of an optional per-joint parameter (0 when off) and its std (null when off).
 std::pair<Json, Json> per_joint(const std::vector<int>& index, const Eigen::VectorXd& phi, const Eigen::VectorXd& sd) {

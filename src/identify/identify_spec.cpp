@@ -16,19 +16,9 @@ namespace {
 using config::Json;
 using config::Node;
 using config::ObjectReader;
+using config::non_negative;
+using config::positive;
 using config::require;
-
-double positive(const Node& node) {
-  const double x = node.number();
-  require(x > 0, node.path(), "must be > 0 (got " + format_number(x) + ")");
-  return x;
-}
-
-double non_negative(const Node& node) {
-  const double x = node.number();
-  require(x >= 0, node.path(), "must be >= 0 (got " + format_number(x) + ")");
-  return x;
-}
 
 // true/false for all joints, or one boolean per joint.
 std::vector<bool> per_joint_flags(const Node& node, int n) {

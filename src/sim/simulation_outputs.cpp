@@ -4,17 +4,15 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "config/json_reader.h"
+
 #include "io/csv.h"
 #include "io/plot.h"
 
 namespace mrac {
 
 namespace {
-nlohmann::json vec(const Eigen::VectorXd& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
-  return a;
-}
+nlohmann::json vec(const Eigen::VectorXd& v) { return config::to_json(v); }
 }  // namespace
 
 std::string metrics_to_json(const Design& design, const SimulationResult& r) {

@@ -2,15 +2,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "config/json_reader.h"
+
 namespace mrac {
 
 namespace {
 
-nlohmann::json vec(const Eigen::VectorXd& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
-  return a;
-}
+nlohmann::json vec(const Eigen::VectorXd& v) { return config::to_json(v); }
 
 nlohmann::json tf(const TransferFunction& t) { return {{"num", vec(t.num)}, {"den", vec(t.den)}}; }
 
