@@ -7,14 +7,15 @@
 #   CXX=clang++-14 bash scripts/sanitize.sh
 #   SANITIZE_JOBS=1 bash scripts/sanitize.sh
 #
-# Tests excluded here (regular expression on ctest names, documented in docs/reliability.md):
-# the long/large runs (Reliability*Long*, run unsanitized by ctest in build/release) and the
-# real-arm identification that needs data outside the repository. Override with SANITIZE_EXCLUDE.
+# Tests excluded here (a regular expression on ctest names, documented in docs/reliability.md):
+# the long/large runs ReliabilityLong.* (they run unsanitized in build/release; under ASan they
+# take minutes and prove nothing the short runs do not). Override with SANITIZE_EXCLUDE (an empty
+# value excludes nothing). The real-arm identification skips itself without its data.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 CXX="${CXX:-g++}"
 JOBS="${SANITIZE_JOBS:-$(nproc)}"
-EXCLUDE="${SANITIZE_EXCLUDE:-ReliabilityLong}"
+EXCLUDE="${SANITIZE_EXCLUDE-ReliabilityLong\.}"
 # Debug keeps assertions (Eigen index checks) on; -O1 keeps the run time bearable.
 FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all"
 cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DCMAKE_CXX_COMPILER="$CXX" \
@@ -25,4 +26,8 @@ cmake --build build/asan -j "$JOBS" --target mrac mrac_tests
 # Both the test binary and the mrac processes it starts inherit these.
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-ctest --test-dir build/asan --output-on-failure -j "$JOBS" -E "$EXCLUDE"
+if [ -n "$EXCLUDE" ]; then
+  ctest --test-dir build/asan --output-on-failure -j "$JOBS" -E "$EXCLUDE"
+else
+  ctest --test-dir build/asan --output-on-failure -j "$JOBS"
+fi
