@@ -235,6 +235,7 @@ class ClosedLoop {
 
 std::vector<double> segment_boundaries(const ScenarioSpec& s) {
   std::vector<double> b{0.0, s.duration};
+  if (s.sampling_period > 0) b.reserve(static_cast<std::size_t>(s.duration / s.sampling_period) + 64);
   for (const auto& sig : s.reference)
     for (double t : signal_breakpoints(sig, s.duration)) b.push_back(t);
   if (s.payload_time > 0 && s.payload_time < s.duration) b.push_back(s.payload_time);
@@ -243,6 +244,7 @@ std::vector<double> segment_boundaries(const ScenarioSpec& s) {
   std::sort(b.begin(), b.end());
   // Merge boundaries closer than a nanosecond-scale tolerance (e.g. a step on a sample time).
   std::vector<double> out;
+  out.reserve(b.size());
   for (double t : b)
     if (out.empty() || t - out.back() > 1e-9 * std::max(1.0, t)) out.push_back(t);
   out.back() = s.duration;
@@ -368,13 +370,20 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     result.end_time = t;
   };
 
+  // Reused across segments, sized once: nothing on the integration path allocates per step.
+  std::vector<double> times;
+  std::vector<bool> is_output;
+  times.reserve(static_cast<std::size_t>(n_out) + 3);
+  is_output.reserve(static_cast<std::size_t>(n_out) + 3);
+  odeint::runge_kutta4<State> rk4;
+  auto stepper = odeint::make_dense_output(s.atol, s.rtol, odeint::runge_kutta_dopri5<State>());
   try {
     double dt = s.dt;
     for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
       const double t0 = bounds[k], t1 = bounds[k + 1];
       // Times for this segment: its ends plus the output times inside; flags mark outputs.
-      std::vector<double> times{t0};
-      std::vector<bool> is_output{false};
+      times.assign(1, t0);
+      is_output.assign(1, false);
       while (next_out <= n_out) {
         const double t_out = static_cast<double>(next_out) * s.output_interval;
         if (t_out > t1 + 1e-9 * std::max(1.0, t1)) break;
@@ -396,10 +405,9 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
         if (is_output[idx++]) record(xs, t);
       };
       if (s.integrator == "rk4") {
-        odeint::runge_kutta4<State> rk4;
-        odeint::integrate_times(rk4, std::ref(loop), x, times.begin(), times.end(), s.dt, observer);
+        odeint::integrate_times(boost::ref(rk4), std::ref(loop), x, times.begin(), times.end(), s.dt, observer);
       } else {
-        auto stepper = odeint::make_dense_output(s.atol, s.rtol, odeint::runge_kutta_dopri5<State>());
+        // integrate_times re-initializes the stepper at the segment start (no stale FSAL state).
         odeint::integrate_times(boost::ref(stepper), std::ref(loop), x, times.begin(), times.end(), dt, observer);
         dt = std::max(stepper.current_time_step(), 1e-9);
       }

@@ -1,0 +1,70 @@
+// The right-hand side and the output path allocate nothing: the number of heap allocations of
+// a simulation must not grow with its length. (The counter below replaces the global operator
+// new for this test binary; it only counts.)
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "config/design.h"
+#include "sim/simulator.h"
+#include "test_util.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace mrac {
+namespace {
+
+long allocations_for(double duration, const std::string& file) {
+  Design d = load_design(testing::source_path("data/paper/" + file));
+  d.scenario.duration = duration;
+  d.scenario.output_interval = 0.01;
+  const long before = g_allocations.load();
+  const SimulationResult r = simulate(d);
+  EXPECT_FALSE(r.diverged);
+  EXPECT_GT(r.rhs_evaluations, 1000);
+  return g_allocations.load() - before;
+}
+
+TEST(SimAllocation, CountDoesNotGrowWithTheNumberOfSteps) {
+  for (const char* file : {"mrac.json", "hajjir_schwartz.json"}) {
+    const long short_run = allocations_for(2.0, file), long_run = allocations_for(10.0, file);
+    // Set-up allocates (model, controller, synthesis, stepper buffers); the thousands of
+    // right-hand-side calls and 800 extra output rows of the longer run must add nothing.
+    EXPECT_EQ(long_run, short_run) << file;
+  }
+}
+
+}  // namespace
+}  // namespace mrac
+
+namespace mrac {
+namespace {
+
+TEST(SimAllocation, SampledRunsDoNotAllocatePerSample) {
+  auto count = [](double duration) {
+    Design d = load_design(testing::source_path("data/paper/mrac.json"));
+    d.scenario.duration = duration;
+    d.scenario.output_interval = 0.01;
+    d.scenario.sampling_period = 1e-3;
+    const long before = g_allocations.load();
+    simulate(d);
+    return g_allocations.load() - before;
+  };
+  // 2000 vs 4000 segments: any per-segment allocation would show as a difference of thousands.
+  EXPECT_EQ(count(4.0), count(2.0));
+}
+
+}  // namespace
+}  // namespace mrac
