@@ -112,6 +112,7 @@ int run_identify_command(const std::string& design_path, const std::string& out_
   write_text(out.file("identified.json"), identify::result_to_json(design, spec, result));
   write_text(out.file("report.md"), identify::result_report(design, spec, result));
   write_fit_csv(out.file("fit.csv"), result);
+  write_text(out.file("config.json"), design.effective_json + "\n");  // the design that produced it
   if (spec.plots) {
     if (gnuplot_available()) write_plots(out.staging(), result);
     else std::cerr << "mrac identify: note: gnuplot is not on PATH; no plots written (the data are in fit.csv)\n";
