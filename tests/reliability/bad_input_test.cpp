@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 #include <set>
 #include <sstream>
 #include <string>
@@ -54,6 +55,9 @@ std::vector<BadCase> load_table() {
   }
   return cases;
 }
+
+// For gtest's and ctest's listings: the file, not the bytes of the struct.
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.command << " " << c.file; }
 
 std::string test_name(const ::testing::TestParamInfo<BadCase>& info) {
   std::string name;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <string>
 
 #include "io/csv.h"
@@ -50,6 +51,8 @@ void expect_finite_numbers(const nlohmann::json& j, const std::string& path) {
   if (j.is_object())
     for (auto it = j.begin(); it != j.end(); ++it) expect_finite_numbers(it.value(), path + "." + it.key());
 }
+
+void PrintTo(const DivergingCase& c, std::ostream* os) { *os << c.name; }
 
 class ReliabilityDivergence : public ::testing::TestWithParam<DivergingCase> {};
 
