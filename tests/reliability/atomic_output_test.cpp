@@ -84,12 +84,13 @@ TEST(ReliabilityAtomic, KilledRunLeavesThePreviousResult) {
   auto r = run_shell(mrac_cmd("simulate " + shell_quote(short_design(in)) + " --out " + shell_quote(out)));
   ASSERT_EQ(r.status, 0) << r.err;
   const auto before = snapshot(out);
-  // 100 s of a 1 kHz sampled controller: far longer than the 0.5 s before the kill.
+  // 1000 s of a 1 kHz sampled controller (several seconds even on a fast machine, then the
+  // plots): far longer than the 0.5 s before the kill.
   testing::write_text(in + "/long.json", R"({
   "robot": {"model": "two_link_planar", "physical": {"masses": [10, 5], "lengths": [1, 1]}},
   "reference_model": {"num": [25], "den": [1, 10, 25]},
   "controller": {"type": "mrac", "lambda": 10, "observer": {"L1": 200, "L2": 10000}, "gamma": 0.1},
-  "scenario": {"duration": 100, "reference": {"type": "sine", "amplitude": 0.5, "frequency": 0.2},
+  "scenario": {"duration": 1000, "reference": {"type": "sine", "amplitude": 0.5, "frequency": 0.2},
                "sampling_period": 0.001, "output_interval": 0.001}
 })");
   r = run_shell(mrac_cmd("simulate " + shell_quote(in + "/long.json") + " --out " + shell_quote(out)) +
