@@ -4,6 +4,7 @@
 // Also the inputs too large to commit (a huge line), generated at run time, and the known bugs.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
