@@ -211,6 +211,36 @@ TEST(ReliabilityBadInputGenerated, OutWithTrailingSlash) {
   EXPECT_TRUE(fs::exists(tmp + "/res/metrics.json"));
 }
 
+// `--out` naming an existing regular file, even the design file itself: StagedDirectory::commit
+// moves the file aside, renames the staging folder into its place and deletes the file. A typo
+// (`--out design.json`) silently destroys the user's design; it should be refused with status 2
+// before the run, and the file kept.
+TEST(ReliabilityBadInputGenerated, OutNamingAnExistingFileKeepsIt) {
+  GTEST_SKIP() << "BUG: mrac simulate d.json --out d.json exits 0 and replaces the design file d.json by the "
+                  "output folder (the file is deleted; src/io/output_dir.cpp commit() treats any existing target "
+                  "as a previous result); an existing non-folder target should be refused with status 2";
+  const std::string dir = testing::temp_dir("out_is_file");
+  const std::string design = dir + "/d.json";
+  testing::write_text(design, testing::read_text(reliability::repo_path("data/paper/mrac.json")));
+  const auto r = run_shell(shell_quote(reliability::mrac_binary()) + " simulate " + shell_quote(design) + " --out " +
+                           shell_quote(design));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(fs::is_regular_file(design)) << "the design file was replaced";
+}
+
+// `--out ""`: accepted, the whole simulation runs, then commit() fails ("internal error:
+// filesystem error: cannot rename"), status 1. An empty output path is a usage error (status 2,
+// before the run).
+TEST(ReliabilityBadInputGenerated, EmptyOutIsAUsageError) {
+  GTEST_SKIP() << "BUG: mrac simulate design.json --out '' runs the whole simulation, then exits 1 with "
+                  "'internal error: filesystem error: cannot rename' (an empty --out is not refused up front)";
+  const std::string dir = testing::temp_dir("out_empty");
+  const auto r = run_shell("cd " + shell_quote(dir) + " && " + shell_quote(reliability::mrac_binary()) +
+                           " simulate " + shell_quote(reliability::repo_path("data/paper/mrac.json")) + " --out ''");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(list_dir(dir).empty());
+}
+
 // Usage errors (CLI11) are two lines not in the "mrac: error: ..." form of every other message.
 TEST(ReliabilityBadInputGenerated, UsageErrorsHaveTheCommonForm) {
   const auto r = run_shell(shell_quote(reliability::mrac_binary()) + " simulate " +
