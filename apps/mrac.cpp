@@ -1,6 +1,7 @@
 // The `mrac` command line: synthesize, simulate, reproduce. See docs/cli.md.
 // Exit status: 0 success, 2 bad input (message on stderr, nothing written), 1 internal error.
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 
 #include "common/error.h"
@@ -123,10 +124,15 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "mrac: error: " << e.what() << " (run with --help for usage)\n";
+    return 2;
   }
   try {
+    for (const auto& [cmd, folder] : {std::pair{simulate, &sim_out}, {reproduce, &repro_out}, {tune, &tune_out}, {identify, &id_out}})
+      if (*cmd) mrac::check_output_folder(*folder);
+    if (*synth && !out.empty() && std::filesystem::is_directory(out))
+      mrac::fail("--out", "\"" + out + "\" is a folder; synth writes one JSON file");
     if (*synth) return run_synth(design_path, out);
     if (*simulate) return run_simulate(sim_design, sim_out);
     if (*reproduce) return run_reproduce(repro_data, repro_out);

@@ -43,6 +43,26 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 }  // namespace
 
 Json parse_json_text(const std::string& text, const std::string& source) {
+  // Documents are copied and destroyed recursively: refuse absurd nesting up front, so a
+  // hostile file cannot overflow the stack. Brackets inside strings do not count.
+  constexpr int kMaxDepth = 100;
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxDepth)
+        fail(source + ":" + line_column(text, i), "nesting deeper than " + std::to_string(kMaxDepth) + " levels");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
   try {
     return Json::parse(text);
   } catch (const Json::parse_error& error) {

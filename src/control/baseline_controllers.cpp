@@ -10,7 +10,8 @@ namespace mrac {
 
 HajjirSchwartzController::HajjirSchwartzController(const RobotModel& model, const HajjirSchwartzSpec& spec,
                                                    const Eigen::VectorXd& theta_hat0)
-    : model_(model), spec_(spec), theta_hat0_(theta_hat0), n_(model.dof()), p_(model.num_parameters()) {
+    : model_(model), spec_(spec), theta_hat0_(theta_hat0), n_(model.dof()), p_(model.num_parameters()),
+      ldlt_(model.dof()) {  // sized in place: assigning a sized LDLT reads its unset m_info (UBSan)
   adapted_.assign(static_cast<std::size_t>(p_), false);
   for (int j : spec.adapted) adapted_[static_cast<std::size_t>(j)] = true;
   for (auto* v : {&xbar1_, &xbar2_, &qbar_, &qbar_dot_, &zero_, &accel_, &ybar_theta_, &w_, &dinv_w_}) v->setZero(n_);
@@ -18,7 +19,6 @@ HajjirSchwartzController::HajjirSchwartzController(const RobotModel& model, cons
   phi_.setZero(p_);
   D_.setZero(n_, n_);
   Y_.setZero(n_, p_);
-  ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(n_);
 }
 
 void HajjirSchwartzController::initial_state(double* x) const {

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <unistd.h>
 
+#include "common/error.h"
+
 namespace mrac {
 
 namespace {
@@ -24,7 +26,25 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   std::filesystem::rename(tmp, path);
 }
 
-StagedDirectory::StagedDirectory(const std::filesystem::path& target) : target_(target) {
+void check_output_folder(const std::string& path, const std::string& option) {
+  if (path.empty()) fail(option, "must name an output folder (got an empty path)");
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (std::filesystem::exists(status) && !std::filesystem::is_directory(status))
+    fail(option, "\"" + path + "\" exists and is not a folder; it will not be replaced");
+}
+
+namespace {
+// "runs/a/" -> "runs/a": the folder itself, so that its name and parent are what they seem.
+std::filesystem::path without_trailing_separators(std::filesystem::path p) {
+  while (!p.empty() && p.filename().empty() && p.has_parent_path() && p.parent_path() != p) p = p.parent_path();
+  return p;
+}
+}  // namespace
+
+StagedDirectory::StagedDirectory(const std::filesystem::path& target_in)
+    : target_(without_trailing_separators(target_in)) {
+  const std::filesystem::path& target = target_;
   std::filesystem::path parent = target.parent_path();
   if (parent.empty()) parent = ".";
   std::filesystem::create_directories(parent);

@@ -65,7 +65,8 @@ double quantize(double x, double step) { return step > 0 ? step * std::round(x /
 class ClosedLoop {
  public:
   explicit ClosedLoop(const Design& d)
-      : d_(d), s_(d.scenario), model_(model_of(d)), controller_(make_controller(d, *model_)) {
+      : d_(d), s_(d.scenario), model_(model_of(d)), controller_(make_controller(d, *model_)),
+        llt_(model_->dof()) {  // sized in place: assigning a sized LLT reads its unset m_info (UBSan)
     n_ = model_->dof();
     for (int i = 0; i < n_; ++i) {
       refs_.push_back(realize(d.reference_models.at(static_cast<std::size_t>(i)),
@@ -80,7 +81,6 @@ class ClosedLoop {
       v->setZero(n_);
     D_.setZero(n_, n_);
     C_.setZero(n_, n_);
-    llt_ = Eigen::LLT<Eigen::MatrixXd>(n_);
     has_coulomb_ = (d.robot.coulomb.array() != 0.0).any();
     theta_plant_ = d.robot.theta;
     rng_.seed(s_.seed);

@@ -175,15 +175,11 @@ TEST(ReliabilityBadInputGenerated, WideHeaderWithDuplicateAtTheEnd) {
   }
 }
 
-// ---- known bugs (skipped; the body is the test that should pass once fixed) --------------------
+// ---- bugs found by this corpus, fixed: regression tests -------------------------------------
 
-// 100000 nested arrays (200 kB) in a design file: parse_json_text parses them (nlohmann parses
-// iteratively), then parse_design copies the document (Json effective = document), and the
-// recursive copy constructor overflows the stack: SIGSEGV, exit status 139.
+// 100000 nested arrays (200 kB) in a design file used to crash mrac (SIGSEGV: the recursive copy
+// of the document overflowed the stack); parse_json_text now refuses nesting beyond 100 levels.
 TEST(ReliabilityBadInputGenerated, DeeplyNestedDesign) {
-  GTEST_SKIP() << "BUG: a design nested 100000 arrays deep crashes mrac with SIGSEGV (stack overflow in the "
-                  "recursive nlohmann::json copy in parse_design, src/config/design.cpp); it should be refused "
-                  "with status 2 (e.g. a nesting limit with line:column)";
   const std::string tmp = testing::temp_dir("deep");
   const std::string dir = testing::temp_dir("deep_in");
   const std::size_t depth = 100000;
@@ -195,14 +191,9 @@ TEST(ReliabilityBadInputGenerated, DeeplyNestedDesign) {
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
 }
 
-// `--out DIR/` (a trailing slash, as shell completion writes it): StagedDirectory puts its
-// staging folder inside DIR (target.filename() is empty), commit() then tries to rename DIR into
-// its own child: "internal error: filesystem error: cannot rename: Invalid argument", status 1,
-// the finished simulation lost and an empty DIR left behind.
+// `--out DIR/` (a trailing slash, as shell completion writes it) used to put the staging folder
+// inside DIR and fail at the end with status 1; the trailing separator is now ignored.
 TEST(ReliabilityBadInputGenerated, OutWithTrailingSlash) {
-  GTEST_SKIP() << "BUG: mrac simulate design.json --out DIR/ exits 1 (cannot rename: Invalid argument) after the "
-                  "whole run and leaves an empty DIR (src/io/output_dir.cpp: the staging folder is placed inside "
-                  "the target when the path ends in '/')";
   const std::string tmp = testing::temp_dir("trailing_slash");
   const auto r = run_shell(shell_quote(reliability::mrac_binary()) + " simulate " +
                            shell_quote(reliability::repo_path("data/paper/mrac.json")) + " --out " +
@@ -211,14 +202,9 @@ TEST(ReliabilityBadInputGenerated, OutWithTrailingSlash) {
   EXPECT_TRUE(fs::exists(tmp + "/res/metrics.json"));
 }
 
-// `--out` naming an existing regular file, even the design file itself: StagedDirectory::commit
-// moves the file aside, renames the staging folder into its place and deletes the file. A typo
-// (`--out design.json`) silently destroys the user's design; it should be refused with status 2
-// before the run, and the file kept.
+// `--out` naming an existing regular file, even the design file itself, used to replace (delete)
+// the file; it is now refused with status 2 before the run, and the file kept.
 TEST(ReliabilityBadInputGenerated, OutNamingAnExistingFileKeepsIt) {
-  GTEST_SKIP() << "BUG: mrac simulate d.json --out d.json exits 0 and replaces the design file d.json by the "
-                  "output folder (the file is deleted; src/io/output_dir.cpp commit() treats any existing target "
-                  "as a previous result); an existing non-folder target should be refused with status 2";
   const std::string dir = testing::temp_dir("out_is_file");
   const std::string design = dir + "/d.json";
   testing::write_text(design, testing::read_text(reliability::repo_path("data/paper/mrac.json")));
@@ -228,12 +214,9 @@ TEST(ReliabilityBadInputGenerated, OutNamingAnExistingFileKeepsIt) {
   EXPECT_TRUE(fs::is_regular_file(design)) << "the design file was replaced";
 }
 
-// `--out ""`: accepted, the whole simulation runs, then commit() fails ("internal error:
-// filesystem error: cannot rename"), status 1. An empty output path is a usage error (status 2,
-// before the run).
+// `--out ""` used to run the whole simulation and then fail with status 1; an empty output path
+// is now a usage error (status 2, before the run).
 TEST(ReliabilityBadInputGenerated, EmptyOutIsAUsageError) {
-  GTEST_SKIP() << "BUG: mrac simulate design.json --out '' runs the whole simulation, then exits 1 with "
-                  "'internal error: filesystem error: cannot rename' (an empty --out is not refused up front)";
   const std::string dir = testing::temp_dir("out_empty");
   const auto r = run_shell("cd " + shell_quote(dir) + " && " + shell_quote(reliability::mrac_binary()) +
                            " simulate " + shell_quote(reliability::repo_path("data/paper/mrac.json")) + " --out ''");
@@ -241,16 +224,13 @@ TEST(ReliabilityBadInputGenerated, EmptyOutIsAUsageError) {
   EXPECT_TRUE(list_dir(dir).empty());
 }
 
-// Usage errors (CLI11) are two lines not in the "mrac: error: ..." form of every other message.
+// Usage errors (CLI11) are one line in the "mrac: error: ..." form of every other message.
 TEST(ReliabilityBadInputGenerated, UsageErrorsHaveTheCommonForm) {
   const auto r = run_shell(shell_quote(reliability::mrac_binary()) + " simulate " +
                            shell_quote(reliability::repo_path("data/paper/mrac.json")));
   EXPECT_EQ(r.status, 2);
   if (split_lines(r.err).size() != 1 || r.err.rfind("mrac: error: ", 0) != 0)
-    GTEST_SKIP() << "BUG: usage errors (a missing --out, a missing design, an unknown subcommand) print CLI11's two "
-                    "lines (\"--out is required\" / \"Run with --help for more information.\") instead of one "
-                    "\"mrac: error: <rule>\" line (apps/mrac.cpp returns app.exit(e)); got:\n"
-                 << r.err;
+    ADD_FAILURE() << "a usage error must be one \"mrac: error: <rule>\" line; got:\n" << r.err;
 }
 
 }  // namespace
