@@ -180,7 +180,25 @@ TransferFunction read_reference_object(const Node& node) {
 
 // ---- controller --------------------------------------------------------------------------
 
-ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int p) {
+// theta and its standard deviation from an identified.json written by `mrac identify`.
+struct IdentifiedEstimate {
+  Eigen::VectorXd theta, std;
+};
+
+IdentifiedEstimate read_identified(const Node& file, const std::string& directory, int p, bool correlated) {
+  const std::string name = (std::filesystem::path(directory) / file.string()).string();
+  const Json doc = config::read_json_file(name);
+  ObjectReader r(Node(doc, name));
+  r.allow({});
+  IdentifiedEstimate e;
+  e.theta = Node(doc.contains("theta") ? doc.at("theta") : Json(), name + ": theta").vector(p);
+  const char* key = correlated ? "theta_std_correlated" : "theta_std";
+  if (doc.contains(key)) e.std = Node(doc.at(key), name + ": " + key).vector(p);
+  else fail(name + ": " + key, "is missing: not an identified.json of mrac identify with this robot");
+  return e;
+}
+
+ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int p, const std::string& directory) {
   ProjectionSpec spec;
   const std::string path = parent.child_path("projection");
   auto node = parent.find("projection");
@@ -189,7 +207,17 @@ ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int
   const Json empty = Json::object();
   ObjectReader r(node ? *node : Node(empty, path));
   const bool explicit_bounds = r.has("lower") || r.has("upper");
-  if (explicit_bounds) {
+  if (auto id = r.find("identified")) {
+    // theta_hat +- k std from `mrac identify` (the correlated std unless "std": "white").
+    require(!explicit_bounds && !r.has("bounds_scale"), id->path(),
+            "give the bounds one way: \"identified\", \"lower\"/\"upper\" or \"bounds_scale\"");
+    const double k = r.has("std_multiple") ? positive(r.at("std_multiple")) : 3.0;
+    const std::string kind = r.string("std", "correlated");
+    require(kind == "correlated" || kind == "white", r.child_path("std"), "must be \"correlated\" or \"white\"");
+    const IdentifiedEstimate e = read_identified(*id, directory, p, kind == "correlated");
+    spec.lower = e.theta - k * e.std;
+    spec.upper = e.theta + k * e.std;
+  } else if (explicit_bounds) {
     spec.lower = r.at("lower").vector(p);
     spec.upper = r.at("upper").vector(p);
   } else {
@@ -207,6 +235,9 @@ ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int
                 format_number(spec.lower[i]) + " > " + format_number(spec.upper[i]) + ")");
   spec.delta = per_joint(r, "delta", p, 0.1, true);
   if (node) r.finish();
+  // The effective design states the bounds that were used, whichever way they were given.
+  if (node && node->twin())
+    *node->twin() = Json{{"lower", to_json(spec.lower)}, {"upper", to_json(spec.upper)}, {"delta", to_json(spec.delta)}};
   return spec;
 }
 
@@ -230,7 +261,7 @@ void read_observer(ObjectReader& c, int n, Eigen::VectorXd& L1, Eigen::VectorXd&
   r.finish();
 }
 
-ControllerSpec read_controller(const Node& node, const RobotSpec& robot) {
+ControllerSpec read_controller(const Node& node, const RobotSpec& robot, const std::string& directory) {
   ObjectReader c(node);
   ControllerSpec spec;
   const int n = robot.joints;
@@ -247,7 +278,7 @@ ControllerSpec read_controller(const Node& node, const RobotSpec& robot) {
       require(law == "descent" || law == "as_printed", c.child_path("adaptation_law"),
               "must be \"descent\" (Proj(-Gamma zeta e_v)) or \"as_printed\" (Proj(+Gamma zeta e_v), eq. 37)");
       m.adaptation_sign = law == "descent" ? 1.0 : -1.0;
-      m.projection = read_projection(c, robot, p);
+      m.projection = read_projection(c, robot, p, directory);
     } else {
       c.allow({"gamma", "projection", "adaptation_law"});
     }
@@ -277,7 +308,7 @@ ControllerSpec read_controller(const Node& node, const RobotSpec& robot) {
       c.record("adapt", Json::array({3, 4, 5}));
     }
     require(p > 0, c.child_path("type"), "hajjir_schwartz needs a robot model with parameters");
-    h.projection = read_projection(c, robot, p);
+    h.projection = read_projection(c, robot, p, directory);
   } else if (spec.type == "computed_torque") {
     spec.computed_torque.KP = per_joint(c, "KP", n, 100.0, true);
     spec.computed_torque.KD = per_joint(c, "KD", n, 20.0, true);
@@ -376,7 +407,14 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const std::
   auto th = r.find("theta_hat0");
   auto scale = r.find("theta_hat0_scale");
   require(!(th && scale), r.child_path("theta_hat0"), "give theta_hat0 or theta_hat0_scale, not both");
-  if (th) s.theta_hat0 = th->vector(p);
+  if (th && th->json().is_object()) {
+    ObjectReader tr(*th);
+    s.theta_hat0 = read_identified(tr.at("identified"), directory, p, true).theta;
+    tr.finish();
+    if (th->twin()) *th->twin() = to_json(s.theta_hat0);
+  } else if (th) {
+    s.theta_hat0 = th->vector(p);
+  }
   else s.theta_hat0 = r.number("theta_hat0_scale", 1.0) * robot.theta;
   if (auto integ = r.find("integrator")) {
     ObjectReader ir(*integ);
@@ -470,7 +508,7 @@ Design parse_design(const std::string& text, const std::string& source, const st
     }
     if (auto c = top.find("controller")) {
       d.has_controller = true;
-      d.controller = read_controller(*c, d.robot);
+      d.controller = read_controller(*c, d.robot, directory);
     }
     if (auto s = top.find("scenario")) {
       d.has_scenario = true;

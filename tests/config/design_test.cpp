@@ -126,3 +126,52 @@ TEST(Design, EffectiveDesignMakesDefaultsExplicit) {
 
 }  // namespace
 }  // namespace mrac
+
+namespace mrac {
+namespace {
+
+TEST(Design, EstimateAndBoundsFromAnIdentifiedJson) {
+  const std::string dir = testing::temp_dir("identified");
+  testing::write_text(dir + "/identified.json", R"({"theta": [8, 2, 2.4, 9.5, 2.6],
+    "theta_std": [0.1, 0.01, 0.02, 0.05, 0.01], "theta_std_correlated": [0.2, 0.02, 0.04, 0.1, 0.02]})");
+  const std::string text = R"({
+    "robot": {"model": "two_link_planar", "physical": {"masses": [10, 5], "lengths": [1, 1]}},
+    "reference_model": {"num": [25], "den": [1, 10, 25]},
+    "controller": {"type": "mrac", "lambda": 10, "observer": {"L1": 200, "L2": 10000},
+                   "projection": {"identified": "identified.json", "std_multiple": 2}},
+    "scenario": {"duration": 1, "reference": {"type": "step"}, "theta_hat0": {"identified": "identified.json"}}})";
+  const Design d = parse_design(text, dir + "/d.json", dir);
+  Eigen::VectorXd theta(5), sd(5);
+  theta << 8, 2, 2.4, 9.5, 2.6;
+  sd << 0.2, 0.02, 0.04, 0.1, 0.02;  // the correlated std is the default
+  EXPECT_TRUE(testing::matrices_near(d.scenario.theta_hat0, theta, 0));
+  EXPECT_TRUE(testing::matrices_near(d.controller.mrac.projection.lower, theta - 2 * sd, 1e-15));
+  EXPECT_TRUE(testing::matrices_near(d.controller.mrac.projection.upper, theta + 2 * sd, 1e-15));
+  // The effective design states the numbers, so it reloads without the identified.json.
+  const Design again = parse_design(d.effective_json, "effective.json", "/nonexistent");
+  EXPECT_TRUE(testing::matrices_near(again.controller.mrac.projection.lower, theta - 2 * sd, 0));
+  EXPECT_TRUE(testing::matrices_near(again.scenario.theta_hat0, theta, 0));
+  // A file without the std, or a missing file, is refused naming it.
+  testing::write_text(dir + "/partial.json", R"({"theta": [8, 2, 2.4, 9.5, 2.6]})");
+  std::string bad = text;
+  const std::string whole = "\"identified.json\", \"std_multiple\"";
+  bad.replace(bad.find(whole), whole.size(), "\"partial.json\", \"std_multiple\"");
+  try {
+    parse_design(bad, dir + "/d.json", dir);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("partial.json: theta_std_correlated: is missing"), std::string::npos) << e.what();
+  }
+  std::string missing = text;
+  const std::string from = "\"theta_hat0\": {\"identified\": \"identified.json\"}";
+  missing.replace(missing.find(from), from.size(), "\"theta_hat0\": {\"identified\": \"nope.json\"}");
+  try {
+    parse_design(missing, dir + "/d.json", dir);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nope.json: cannot open"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace mrac
