@@ -6,6 +6,8 @@
 
 #include "control/projection.h"
 
+#include <stdexcept>
+
 namespace mrac {
 
 MracController::MracController(const RobotModel& model, const MracSpec& spec, const SynthesisResult& gains,
@@ -14,6 +16,9 @@ MracController::MracController(const RobotModel& model, const MracSpec& spec, co
   n_ = model.dof();
   p_ = model.num_parameters();
   m_ = static_cast<int>(gains.joints[0].W_phi.den.size()) - 1;
+  // Delta(s) of eq. (23) is cubic for every structure synthesis accepts: W_phi has order 3.
+  for (const auto& g : gains.joints)
+    if (g.W_phi.den.size() != 4) throw std::logic_error("MracController: W_phi must be of order 3 on every joint");
   for (const auto& g : gains.joints) {
     // W_phi realized in controllable canonical form: den monic, numerator padded to order m.
     Eigen::VectorXd den = g.W_phi.den / g.W_phi.den[0];
@@ -71,21 +76,22 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
   for (int j = 0; j < p_; ++j) theta_[j] = th[j];
   model_.regressor(q, qhat_dot_, v_, Y_);
   for (int i = 0; i < n_; ++i) u[i] = Y_.row(i).dot(theta_);               // eqs. (24)-(25)
-  // zeta = W_phi[Y^T] (38): one filter per (joint i, parameter j) with input Y(i, j).
-  zeta_ev_.setZero();
+  // zeta = W_phi[Y^T] (38): one third-order filter per (joint i, parameter j) with input Y(i, j),
+  // in controllable canonical form, written out: this is the right-hand side's hot spot.
+  double* zeta_ev = zeta_ev_.data();
+  for (int j = 0; j < p_; ++j) zeta_ev[j] = 0;
   for (int i = 0; i < n_; ++i) {
-    const Eigen::VectorXd& a = phi_den_[static_cast<std::size_t>(i)];
-    const Eigen::VectorXd& b = phi_num_[static_cast<std::size_t>(i)];
+    const double* a = phi_den_[static_cast<std::size_t>(i)].data();
+    const double* b = phi_num_[static_cast<std::size_t>(i)].data();
+    const double a0 = a[0], a1 = a[1], a2 = a[2], b0 = b[0], b1 = b[1], b2 = b[2], ev = ev_[i];
     for (int j = 0; j < p_; ++j) {
-      const int base = (i * p_ + j) * m_;
-      double feedback = 0, output = 0;
-      for (int k = 0; k < m_; ++k) {
-        feedback += a[k] * z[base + k];
-        output += b[k] * z[base + k];
-      }
-      for (int k = 0; k + 1 < m_; ++k) dz[base + k] = z[base + k + 1];
-      dz[base + m_ - 1] = Y_(i, j) - feedback;
-      zeta_ev_[j] += output * ev_[i];
+      const double* zs = z + (i * p_ + j) * 3;
+      double* dzs = dz + (i * p_ + j) * 3;
+      const double z0 = zs[0], z1 = zs[1], z2 = zs[2];
+      dzs[0] = z1;
+      dzs[1] = z2;
+      dzs[2] = Y_(i, j) - (a0 * z0 + a1 * z1 + a2 * z2);
+      zeta_ev[j] += (b0 * z0 + b1 * z1 + b2 * z2) * ev;
     }
   }
   const ProjectionSpec& pr = spec_.projection;

@@ -1,5 +1,5 @@
 // The paper's MRAC (section 3). State: w1, w2 (n each), observer qhat, qhat_dot (n each),
-// zeta filter states (n p m, m = order of W_phi), theta_hat (p).
+// zeta filter states (3 n p: W_phi has order 3), theta_hat (p).
 #pragma once
 
 #include "control/controller.h"
