@@ -33,6 +33,7 @@ add_library(mrac_toolkit
   src/synth/transfer_function.cpp
   src/synth/mrac_synthesis.cpp
   src/synth/synthesis_json.cpp
+  src/synth/design_synthesis.cpp
 )
 add_library(mrac::toolkit ALIAS mrac_toolkit)
 # Stages with heavy dependencies add their sources from their own folder, so that only the files

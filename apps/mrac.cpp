@@ -10,34 +10,15 @@
 #include "io/output_dir.h"
 #include "sim/reproduction.h"
 #include "sim/simulation_outputs.h"
-#include "synth/mrac_synthesis.h"
+#include "synth/design_synthesis.h"
 #include "synth/synthesis_json.h"
 #include "tune/tune_command.h"
 
 namespace {
 
-mrac::SynthesisResult synthesize_design(const mrac::Design& design) {
-  if (design.reference_models.empty())
-    mrac::fail(design.source + ": reference_model", "is required for synthesis but missing");
-  mrac::SynthesisOptions options;
-  if (design.has_controller) {
-    if (design.controller.type != "mrac")
-      mrac::fail(design.source + ": controller.type",
-                 "synthesis computes the gains of the \"mrac\" controller (got \"" +
-                     design.controller.type + "\")");
-    options.lambda = design.controller.mrac.lambda;
-    options.l = design.controller.mrac.l;
-  }
-  options.lambda_path = design.source + ": controller.lambda";
-  options.l_path = design.source + ": controller.l";
-  std::vector<std::string> wheres;
-  for (const auto& p : design.reference_model_paths) wheres.push_back(design.source + ": " + p);
-  return mrac::synthesize_mrac(design.reference_models, options, wheres);
-}
-
 int run_synth(const std::string& design_path, const std::string& out) {
   const mrac::Design design = mrac::load_design(design_path);
-  const std::string text = mrac::synthesis_to_json(synthesize_design(design));
+  const std::string text = mrac::synthesis_to_json(mrac::synthesize_design(design));
   if (out.empty()) std::cout << text;
   else mrac::write_file_atomically(out, text);
   return 0;

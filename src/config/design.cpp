@@ -1,5 +1,6 @@
 #include "config/design.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -8,6 +9,7 @@
 #include "common/error.h"
 #include "config/json_reader.h"
 #include "io/csv.h"
+#include "robot/robot_model.h"
 
 namespace mrac {
 
@@ -303,11 +305,20 @@ ControllerSpec read_controller(const Node& node, const RobotSpec& robot, const s
         require(i >= 1 && i <= p, e.path(), "must be a parameter index from 1 to " + std::to_string(p));
         h.adapted.push_back(i - 1);
       }
-    } else if (robot.model == "two_link_planar") {
-      h.adapted = {2, 3, 4};  // theta3..theta5: the parameters of C and g (paper, section 4)
-      c.record("adapt", Json::array({3, 4, 5}));
     }
     require(p > 0, c.child_path("type"), "hajjir_schwartz needs a robot model with parameters");
+    if (h.adapted.empty()) {
+      // By default every parameter of C and g adapts: those not in the model's inertia-only
+      // set (theta3..theta5 for the two-link arm, paper section 4).
+      const std::vector<int> inertia_only = make_robot_model(robot)->inertia_only_parameters();
+      Json recorded = Json::array();
+      for (int j = 0; j < p; ++j)
+        if (std::find(inertia_only.begin(), inertia_only.end(), j) == inertia_only.end()) {
+          h.adapted.push_back(j);
+          recorded.push_back(j + 1);
+        }
+      c.record("adapt", recorded);
+    }
     h.projection = read_projection(c, robot, p, directory);
   } else if (spec.type == "computed_torque") {
     spec.computed_torque.KP = per_joint(c, "KP", n, 100.0, true);

@@ -5,6 +5,7 @@
 #include "common/error.h"
 #include "control/mrac_controller.h"
 #include "control/projection.h"
+#include "synth/design_synthesis.h"
 
 namespace mrac {
 
@@ -88,18 +89,7 @@ std::unique_ptr<Controller> make_controller(const Design& design, const RobotMod
   if (!design.has_controller) fail(where, "is required for simulation but missing");
   const ControllerSpec& c = design.controller;
   const Eigen::VectorXd& theta0 = design.scenario.theta_hat0;
-  if (c.type == "mrac") {
-    if (design.reference_models.empty()) fail(design.source + ": reference_model", "is required for the MRAC");
-    SynthesisOptions options;
-    options.lambda = c.mrac.lambda;
-    options.l = c.mrac.l;
-    options.lambda_path = where + ".lambda";
-    options.l_path = where + ".l";
-    std::vector<std::string> wheres;
-    for (const auto& p : design.reference_model_paths) wheres.push_back(design.source + ": " + p);
-    const SynthesisResult gains = synthesize_mrac(design.reference_models, options, wheres);
-    return std::make_unique<MracController>(model, c.mrac, gains, theta0);
-  }
+  if (c.type == "mrac") return std::make_unique<MracController>(model, c.mrac, synthesize_design(design), theta0);
   if (c.type == "hajjir_schwartz") return std::make_unique<HajjirSchwartzController>(model, c.hajjir_schwartz, theta0);
   return std::make_unique<ComputedTorqueController>(model, c.computed_torque, design.robot.theta);
 }

@@ -15,16 +15,14 @@ MracController::MracController(const RobotModel& model, const MracSpec& spec, co
     : model_(model), spec_(spec), gains_(gains), theta_hat0_(theta_hat0) {
   n_ = model.dof();
   p_ = model.num_parameters();
-  m_ = static_cast<int>(gains.joints[0].W_phi.den.size()) - 1;
-  // Delta(s) of eq. (23) is cubic for every structure synthesis accepts: W_phi has order 3.
-  for (const auto& g : gains.joints)
-    if (g.W_phi.den.size() != 4) throw std::logic_error("MracController: W_phi must be of order 3 on every joint");
   for (const auto& g : gains.joints) {
+    // Delta(s) of eq. (23) is cubic for every structure synthesis accepts: W_phi has order 3.
+    if (g.W_phi.den.size() != kOrder + 1) throw std::logic_error("MracController: W_phi must be of order 3");
     // W_phi realized in controllable canonical form: den monic, numerator padded to order m.
     Eigen::VectorXd den = g.W_phi.den / g.W_phi.den[0];
-    Eigen::VectorXd num = Eigen::VectorXd::Zero(m_);
+    Eigen::VectorXd num = Eigen::VectorXd::Zero(kOrder);
     num.tail(g.W_phi.num.size()) = g.W_phi.num / g.W_phi.den[0];
-    phi_den_.push_back(den.tail(m_).reverse());  // a0, a1, ..., a_{m-1}
+    phi_den_.push_back(den.tail(kOrder).reverse());  // a0, a1, ..., a_{m-1}
     phi_num_.push_back(num.reverse());           // b0, b1, ..., b_{m-1}
   }
   q_.resize(n_);
@@ -36,7 +34,7 @@ MracController::MracController(const RobotModel& model, const MracSpec& spec, co
   zeta_ev_.resize(p_);
 }
 
-int MracController::num_states() const { return 4 * n_ + n_ * p_ * m_ + p_; }
+int MracController::num_states() const { return 4 * n_ + n_ * p_ * kOrder + p_; }
 
 void MracController::initial_state(double* x) const {
   Eigen::Map<Eigen::VectorXd> all(x, num_states());
@@ -58,9 +56,9 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
   const double* qhat = x + 2 * n_;
   const double* qhat_dot = x + 3 * n_;
   const double* z = x + 4 * n_;
-  const double* th = x + 4 * n_ + n_ * p_ * m_;
+  const double* th = x + 4 * n_ + n_ * p_ * kOrder;
   double* dz = dx + 4 * n_;
-  double* dth = dx + 4 * n_ + n_ * p_ * m_;
+  double* dth = dx + 4 * n_ + n_ * p_ * kOrder;
   const Eigen::VectorXd& q = in.q;
   for (int i = 0; i < n_; ++i) {
     const JointGains& g = gains_.joints[static_cast<std::size_t>(i)];
@@ -85,8 +83,8 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
     const double* b = phi_num_[static_cast<std::size_t>(i)].data();
     const double a0 = a[0], a1 = a[1], a2 = a[2], b0 = b[0], b1 = b[1], b2 = b[2], ev = ev_[i];
     for (int j = 0; j < p_; ++j) {
-      const double* zs = z + (i * p_ + j) * 3;
-      double* dzs = dz + (i * p_ + j) * 3;
+      const double* zs = z + (i * p_ + j) * kOrder;
+      double* dzs = dz + (i * p_ + j) * kOrder;
       const double z0 = zs[0], z1 = zs[1], z2 = zs[2];
       dzs[0] = z1;
       dzs[1] = z2;

@@ -23,7 +23,8 @@ class MracController final : public Controller {
   MracSpec spec_;
   SynthesisResult gains_;
   Eigen::VectorXd theta_hat0_;
-  int n_ = 0, p_ = 0, m_ = 0;
+  static constexpr int kOrder = 3;  // of W_phi, hence of each zeta filter
+  int n_ = 0, p_ = 0;
   std::vector<Eigen::VectorXd> phi_den_, phi_num_;  // ascending: a0..a_{m-1}, b0..b_{m-1}
   // Scratch, sized once.
   Eigen::VectorXd q_, qhat_dot_, v_, ev_, theta_, zeta_ev_;

@@ -83,6 +83,7 @@ class ClosedLoop {
     C_.setZero(n_, n_);
     has_coulomb_ = (d.robot.coulomb.array() != 0.0).any();
     theta_plant_ = d.robot.theta;
+    scratch_.assign(static_cast<std::size_t>(controller_->num_states()) + 1, 0.0);
     rng_.seed(s_.seed);
   }
 
@@ -182,10 +183,8 @@ class ClosedLoop {
     controller_->evaluate(in_, x.data() + ctrl_offset_, scratch_dx(), u_held_);
   }
 
-  double* scratch_dx() {
-    scratch_.resize(static_cast<std::size_t>(controller_->num_states()) + 1);
-    return scratch_.data();
-  }
+  // Where the controller's state derivative goes when only its torque is wanted.
+  double* scratch_dx() { return scratch_.data(); }
 
   void reference_outputs(const double* x, double t) {
     for (int i = 0; i < n_; ++i) {
@@ -314,14 +313,20 @@ std::vector<std::string> log_columns(const Design& d) {
   return c;
 }
 
-void validate_simulation(const Design& design) {
+namespace {
+void require_sections(const Design& design) {
   if (!design.has_scenario) fail(design.source + ": scenario", "is required for simulation but missing");
   if (design.reference_models.empty()) fail(design.source + ": reference_model", "is required for simulation but missing");
-  ClosedLoop check(design);
+}
+}  // namespace
+
+void validate_simulation(const Design& design) {
+  require_sections(design);
+  ClosedLoop check(design);  // builds (and so validates) model, synthesis, reference models
 }
 
 SimulationResult simulate(const Design& design, const LogSink& sink) {
-  validate_simulation(design);
+  require_sections(design);
   const ScenarioSpec& s = design.scenario;
   ClosedLoop loop(design);
   const int n = loop.dof();

@@ -1,7 +1,6 @@
 #include "synth/transfer_function.h"
 
 #include <Eigen/Eigenvalues>
-#include <limits>
 
 namespace mrac {
 
@@ -57,13 +56,6 @@ std::complex<double> TransferFunction::operator()(std::complex<double> s) const 
   return polyval(num, s) / polyval(den, s);
 }
 
-double TransferFunction::dc_gain() const {
-  const double d = den[den.size() - 1];
-  if (d == 0.0) return std::numeric_limits<double>::infinity();
-  return num[num.size() - 1] / d;
-}
-
 Eigen::VectorXcd TransferFunction::poles() const { return roots(den); }
-Eigen::VectorXcd TransferFunction::zeros() const { return roots(num); }
 
 }  // namespace mrac

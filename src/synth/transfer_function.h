@@ -14,9 +14,7 @@ struct TransferFunction {
   std::complex<double> operator()(std::complex<double> s) const;
   int order() const { return static_cast<int>(den.size()) - 1; }
   int relative_degree() const { return static_cast<int>(den.size() - num.size()); }
-  double dc_gain() const;       // W(0); infinite when den(0) = 0
   Eigen::VectorXcd poles() const;
-  Eigen::VectorXcd zeros() const;
 };
 
 // Polynomial helpers on descending-power coefficient vectors.
