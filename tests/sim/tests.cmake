@@ -2,6 +2,7 @@
 target_sources(mrac_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/allocation_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/adaptation_law_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sim/baseline_investigation_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/projection_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/reference_signal_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/controllers_test.cpp
