@@ -43,6 +43,7 @@ add_library(mrac::toolkit ALIAS mrac_toolkit)
 include(${CMAKE_CURRENT_SOURCE_DIR}/src/identify/sources.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/src/tune/sources.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/src/robot/sources.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/src/excite/sources.cmake)
 target_include_directories(mrac_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mrac_toolkit PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json Boost::headers)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).

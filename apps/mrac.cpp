@@ -1,4 +1,4 @@
-// The `mrac` command line: synthesize, simulate, reproduce. See docs/cli.md.
+// The `mrac` command line: synth, simulate, reproduce, tune, identify, excite, model. See docs/cli.md.
 // Exit status: 0 success, 2 bad input (message on stderr, nothing written), 1 internal error.
 #include <CLI/CLI.hpp>
 #include <filesystem>
@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "config/design.h"
+#include "excite/excite_command.h"
 #include "identify/identify_command.h"
 #include "inspect/model_command.h"
 #include "io/output_dir.h"
@@ -103,6 +104,14 @@ int main(int argc, char** argv) {
   identify->footer("Writes identified.json (theta, theta_std, friction, armature, torque errors, condition\n"
                    "number, solver summary), report.md, fit.csv and plots. Schema: docs/identification.md.");
 
+  std::string ex_design, ex_out;
+  auto* excite = app.add_subcommand("excite", "Design an optimal excitation trajectory for identification (NLopt)");
+  excite->add_option("design", ex_design, "Design file with robot, excite and (usually) identify sections")->required();
+  excite->add_option("--out", ex_out, "Output folder (replaced atomically at the end)")->required();
+  excite->footer("Writes trajectory.csv (t, q, qdot, qddot, tau per joint: what scenario.trajectory plays),\n"
+                 "excitation.json (coefficients, criterion, predicted std, margins), report.md, config.json,\n"
+                 "log_<k>_<name>.csv for each identify log, and plots. Schema: docs/excitation.md.");
+
   std::string model_design, model_states, model_out;
   auto* model = app.add_subcommand("model", "Print a design's robot model; evaluate its dynamics on a CSV of states");
   model->add_option("design", model_design, "Design file with a robot section")->required();
@@ -119,7 +128,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& [cmd, folder] : {std::pair{simulate, &sim_out}, {reproduce, &repro_out}, {tune, &tune_out}, {identify, &id_out}})
+    for (const auto& [cmd, folder] : {std::pair{simulate, &sim_out}, {reproduce, &repro_out}, {tune, &tune_out}, {identify, &id_out}, {excite, &ex_out}})
       if (*cmd) mrac::check_output_folder(*folder);
     if (*synth && !out.empty() && std::filesystem::is_directory(out))
       mrac::fail("--out", "\"" + out + "\" is a folder; synth writes one JSON file");
@@ -128,6 +137,7 @@ int main(int argc, char** argv) {
     if (*reproduce) return run_reproduce(repro_data, repro_out);
     if (*tune) return run_tune(tune_design, tune_out, tune_quiet);
     if (*identify) return mrac::run_identify_command(id_design, id_out);
+    if (*excite) return mrac::run_excite_command(ex_design, ex_out);
     if (*model) {
       if (model_states.empty() != model_out.empty()) mrac::fail("--states", "give --states and --out together");
       if (model_states.empty()) std::cout << mrac::model_summary(model_design);

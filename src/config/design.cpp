@@ -456,7 +456,53 @@ SignalSpec read_signal(const Node& node, const std::string& directory) {
   return s;
 }
 
-ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const std::string& directory) {
+// scenario.trajectory: {"file": "excitation.csv", "time_column": "t"}. The file has the time
+// column and q<i>, qdot<i>, qddot<i> for every joint i = 1..n (other columns are ignored).
+TrajectorySpec read_trajectory(const Node& node, int n, const std::string& directory) {
+  ObjectReader r(node);
+  TrajectorySpec tr;
+  const Node file = r.at("file");
+  tr.file = config::resolve_path(file.string(), file.path(), directory);
+  tr.time_column = r.string("time_column", "t");
+  r.finish();
+  // The effective design names the file absolutely, so that it loads from any output folder.
+  if (Json* twin = node.twin()) (*twin)["file"] = std::filesystem::absolute(tr.file).lexically_normal().string();
+  const CsvTable table = read_csv(tr.file);
+  std::vector<std::string> needed{tr.time_column};
+  for (const char* prefix : {"q", "qdot", "qddot"})
+    for (int i = 1; i <= n; ++i) needed.push_back(prefix + std::to_string(i));
+  const std::string last = std::to_string(n);
+  for (const auto& name : needed) {
+    if (table.has(name)) continue;
+    std::string header;
+    for (const auto& h : table.header) header += (header.empty() ? "" : ", ") + h;
+    fail(tr.file, "missing column \"" + name + "\" (" + node.path() + " needs " + tr.time_column + ", q1..q" +
+                      last + ", qdot1..qdot" + last + ", qddot1..qddot" + last + "; the header has: " + header + ")");
+  }
+  require_strictly_increasing(table, tr.time_column);
+  tr.times = table.column(tr.time_column);
+  const auto rows = static_cast<Eigen::Index>(table.rows());
+  tr.q.resize(rows, n);
+  tr.qdot.resize(rows, n);
+  tr.qddot.resize(rows, n);
+  for (int i = 0; i < n; ++i) {
+    const std::string joint = std::to_string(i + 1);
+    const auto& q = table.column("q" + joint);
+    const auto& qd = table.column("qdot" + joint);
+    const auto& qdd = table.column("qddot" + joint);
+    for (Eigen::Index k = 0; k < rows; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      tr.q(k, i) = q[u];
+      tr.qdot(k, i) = qd[u];
+      tr.qddot(k, i) = qdd[u];
+    }
+  }
+  return tr;
+}
+
+// controller: the design's controller, or null when it has none (simulation then refuses it).
+ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const ControllerSpec* controller,
+                           const std::string& directory) {
   ObjectReader r(node);
   ScenarioSpec s;
   const int n = robot.joints;
@@ -467,7 +513,16 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const std::
   constexpr double kMaxSteps = 1e8;       // log rows or controller samples
   require(s.duration <= kMaxDuration, r.child_path("duration"),
           "must be <= 1e6 s (got " + format_number(s.duration) + ")");
-  if (auto ref = r.find("reference")) {
+  if (auto traj = r.find("trajectory")) {
+    // A played trajectory replaces the reference model's output q_d = W_m r: only computed
+    // torque tracks an arbitrary q_d; the MRAC and the baseline track their reference model.
+    require(!r.has("reference"), traj->path(), "give \"trajectory\" or \"reference\", not both");
+    require(!controller || controller->type == "computed_torque", traj->path(),
+            "only controller.type \"computed_torque\" can play a trajectory (got \"" +
+                (controller ? controller->type : std::string()) +
+                "\"; the MRAC and the Hajjir-Schwartz controller track their reference model by design)");
+    s.trajectory = read_trajectory(*traj, n, directory);
+  } else if (auto ref = r.find("reference")) {
     if (ref->json().is_array()) {
       const auto items = ref->elements();
       require(static_cast<int>(items.size()) == n, ref->path(),
@@ -477,10 +532,11 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const std::
       s.reference.assign(n, read_signal(*ref, directory));
     }
   } else {
-    fail(r.child_path("reference"), "is required but missing");
+    fail(r.child_path("reference"), "is required but missing (or give \"trajectory\")");
   }
-  s.q0 = Eigen::VectorXd::Zero(n);
-  s.qdot0 = Eigen::VectorXd::Zero(n);
+  // The plant starts at rest at 0, or with a trajectory at its first sample (no transient).
+  s.q0 = s.trajectory ? Eigen::VectorXd(s.trajectory->q.row(0).transpose()) : Eigen::VectorXd::Zero(n);
+  s.qdot0 = s.trajectory ? Eigen::VectorXd(s.trajectory->qdot.row(0).transpose()) : Eigen::VectorXd::Zero(n);
   if (auto init = r.find("initial_state")) {
     ObjectReader ir(*init);
     if (auto q = ir.find("q")) s.q0 = q->vector(n);
@@ -611,10 +667,11 @@ Design parse_design(const std::string& text, const std::string& source, const st
     }
     if (auto s = top.find("scenario")) {
       d.has_scenario = true;
-      d.scenario = read_scenario(*s, d.robot, directory);
+      d.scenario = read_scenario(*s, d.robot, d.has_controller ? &d.controller : nullptr, directory);
     }
     if (auto t = top.find("tune")) d.tune_json = t->json().dump();
     if (auto i = top.find("identify")) d.identify_json = i->json().dump();
+    if (auto x = top.find("excite")) d.excite_json = x->json().dump();
     top.allow({"description"});
     top.finish();
   } catch (const InputError& e) {

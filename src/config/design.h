@@ -69,9 +69,22 @@ struct SignalSpec {
   std::vector<double> amplitudes, frequencies, phases;  // sines
 };
 
+// A desired trajectory played instead of the reference model's output (scenario.trajectory;
+// computed torque only): samples of q_d, q_d', q_d'' per joint from a CSV file. Between samples
+// q_d is the cubic Hermite interpolant of q with qdot as slopes, q_d' that of qdot with qddot as
+// slopes, q_d'' linear; before the first time the first sample is held, from the last time on
+// q_d is the last q with q_d' = q_d'' = 0 (a trajectory meant to be played ends at rest).
+struct TrajectorySpec {
+  std::string file;                     // the CSV file, resolved
+  std::string time_column = "t";
+  std::vector<double> times;            // [s], strictly increasing
+  Eigen::MatrixXd q, qdot, qddot;       // row k: sample k, column i: joint i [rad], [rad/s], [rad/s^2]
+};
+
 struct ScenarioSpec {
   double duration = 10;                 // [s]
-  std::vector<SignalSpec> reference;    // per joint
+  std::vector<SignalSpec> reference;    // per joint (empty with a trajectory)
+  std::optional<TrajectorySpec> trajectory;  // given: q_d comes from it, not from W_m r
   Eigen::VectorXd q0, qdot0;            // initial plant state [rad], [rad/s]
   Eigen::VectorXd theta_hat0;           // initial estimate (resolved from a scale if given so)
   std::string integrator = "dopri5";    // "dopri5" (adaptive) or "rk4" (fixed step)
@@ -105,7 +118,7 @@ struct Design {
   bool has_scenario = false;
   ScenarioSpec scenario;
   std::string effective_json;           // the input with every default made explicit
-  std::string tune_json, identify_json; // raw sections, read strictly by their stages
+  std::string tune_json, identify_json, excite_json; // raw sections, read strictly by their stages
 };
 
 // Loads a design file. Throws InputError ("<file>: <path>: <rule>") on any violation.

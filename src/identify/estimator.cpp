@@ -122,6 +122,20 @@ Eigen::VectorXd make_phi(const ParameterLayout& l, const Eigen::VectorXd& theta,
   return phi;
 }
 
+void regression_rows(const RobotModel& model, const ParameterLayout& l, const FrictionModel& friction,
+                     const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd, Eigen::MatrixXd& Y,
+                     Eigen::Ref<RowMatrix> rows) {
+  model.regressor(q, qd, qdd, Y);
+  rows.setZero();
+  for (int j = 0; j < l.joints; ++j) {
+    rows.row(j).head(l.theta_count) = Y.row(j);
+    if (l.viscous[j] >= 0) rows(j, l.viscous[j]) = qd[j];
+    if (l.coulomb[j] >= 0) rows(j, l.coulomb[j]) = friction.sign(qd[j]);
+    if (l.armature[j] >= 0) rows(j, l.armature[j]) = qdd[j];
+    if (l.offset[j] >= 0) rows(j, l.offset[j]) = 1;  // sensor bias, asymmetric friction
+  }
+}
+
 Regression build_regression(const RobotModel& model, const ParameterLayout& l, const FrictionModel& friction,
                             const ProcessedLog& log) {
   const int n = l.joints;
@@ -135,16 +149,8 @@ Regression build_regression(const RobotModel& model, const ParameterLayout& l, c
     q = log.q.row(i).transpose();
     qd = log.qd.row(i).transpose();
     qdd = log.qdd.row(i).transpose();
-    model.regressor(q, qd, qdd, Y);
-    for (int j = 0; j < n; ++j) {
-      const Eigen::Index row = i * n + j;
-      r.W.row(row).head(l.theta_count) = Y.row(j);
-      if (l.viscous[j] >= 0) r.W(row, l.viscous[j]) = qd[j];
-      if (l.coulomb[j] >= 0) r.W(row, l.coulomb[j]) = friction.sign(qd[j]);
-      if (l.armature[j] >= 0) r.W(row, l.armature[j]) = qdd[j];
-      if (l.offset[j] >= 0) r.W(row, l.offset[j]) = 1;  // sensor bias, asymmetric friction
-      r.y[row] = log.tau(i, j);
-    }
+    regression_rows(model, l, friction, q, qd, qdd, Y, r.W.middleRows(i * n, n));
+    for (int j = 0; j < n; ++j) r.y[i * n + j] = log.tau(i, j);
   }
   return r;
 }

@@ -38,6 +38,11 @@ struct Regression {
 };
 Regression build_regression(const RobotModel& model, const ParameterLayout& layout, const FrictionModel& friction,
                             const ProcessedLog& log);
+// The n rows of W for one sample (the same rows build_regression writes); Y is n x theta_count
+// scratch. Used by mrac excite, so that the motion it designs excites exactly these columns.
+void regression_rows(const RobotModel& model, const ParameterLayout& layout, const FrictionModel& friction,
+                     const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd, Eigen::MatrixXd& Y,
+                     Eigen::Ref<RowMatrix> rows);
 Regression stack(const std::vector<Regression>& parts);
 
 // The least-squares problem of a regression reduced once: W S^-1 = Q R with S the column norms

@@ -148,12 +148,12 @@ Eigen::VectorXd optional_vector(ObjectReader& r, const std::string& key, int n) 
   return Eigen::VectorXd::Zero(n);
 }
 
-IdentifySpec read_spec(const Node& node, const Design& design) {
+IdentifySpec read_spec(const Node& node, const Design& design, bool logs_required) {
   ObjectReader r(node);
   IdentifySpec s;
   const int n = design.robot.joints;
   const int p = static_cast<int>(design.robot.theta.size());
-  s.logs = read_logs(r.at("log"), n, design.directory);
+  if (logs_required || r.has("log")) s.logs = read_logs(r.at("log"), n, design.directory);
   if (auto v = r.find("validation")) s.validation = read_logs(*v, n, design.directory);
   if (auto pre = r.find("preprocess")) s.preprocess = read_preprocess(*pre);
   s.friction.viscous.assign(n, false);
@@ -213,11 +213,11 @@ std::string expand_environment(const std::string& text, const std::string& json_
   return config::expand_environment(text, json_path);
 }
 
-IdentifySpec read_identify_spec(const Design& design) {
+IdentifySpec read_identify_spec(const Design& design, bool logs_required) {
   if (design.identify_json.empty()) fail(design.source + ": identify", "is required for identification but missing");
   const Json document = config::parse_json_text(design.identify_json, design.source);
   try {
-    return read_spec(Node(document, "identify"), design);
+    return read_spec(Node(document, "identify"), design, logs_required);
   } catch (const InputError& e) {
     throw InputError(design.source + ": " + e.where(), e.rule());
   }

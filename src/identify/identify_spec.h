@@ -68,7 +68,9 @@ struct IdentifySpec {
 };
 
 // Reads design.identify_json. Errors: InputError "<design file>: identify.<path>: <rule>".
-IdentifySpec read_identify_spec(const Design& design);
+// logs_required false (mrac excite, which designs the motion before any log exists): `log` may
+// be absent, and then logs is empty.
+IdentifySpec read_identify_spec(const Design& design, bool logs_required = true);
 
 // Expands "${NAME}" and "${NAME:-default}" in a path; an unset NAME without default is an
 // InputError at json_path.

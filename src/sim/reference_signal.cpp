@@ -63,4 +63,48 @@ std::vector<double> signal_breakpoints(const SignalSpec& s, double duration) {
   return out;
 }
 
+void evaluate_trajectory(const TrajectorySpec& s, double t, double piece_time, Eigen::VectorXd& q,
+                         Eigen::VectorXd& qdot, Eigen::VectorXd& qddot) {
+  const Eigen::Index n = s.q.cols();
+  const std::size_t last = s.times.size() - 1;
+  if (piece_time >= s.times.back()) {
+    // Played to the end: held at rest at the last position.
+    for (Eigen::Index i = 0; i < n; ++i) {
+      q[i] = s.q(static_cast<Eigen::Index>(last), i);
+      qdot[i] = 0;
+      qddot[i] = 0;
+    }
+    return;
+  }
+  if (t <= s.times.front() || last == 0) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      q[i] = s.q(0, i);
+      qdot[i] = s.qdot(0, i);
+      qddot[i] = s.qddot(0, i);
+    }
+    return;
+  }
+  // Interval [t_k, t_k+1] holding t (the last one for t at or past the last time: the limit from
+  // inside when the piece is still "inside").
+  const auto it = std::upper_bound(s.times.begin(), s.times.end(), t);
+  const std::size_t k1 = std::min(static_cast<std::size_t>(it - s.times.begin()), last);
+  const auto a = static_cast<Eigen::Index>(k1 - 1), b = static_cast<Eigen::Index>(k1);
+  const double h = s.times[k1] - s.times[k1 - 1];
+  const double x = std::min((t - s.times[k1 - 1]) / h, 1.0);
+  // Cubic Hermite basis on [0, 1]: p = h00 p0 + h h10 m0 + h01 p1 + h h11 m1.
+  const double x2 = x * x, x3 = x2 * x;
+  const double h00 = 2 * x3 - 3 * x2 + 1, h10 = x3 - 2 * x2 + x, h01 = -2 * x3 + 3 * x2, h11 = x3 - x2;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    q[i] = h00 * s.q(a, i) + h * h10 * s.qdot(a, i) + h01 * s.q(b, i) + h * h11 * s.qdot(b, i);
+    qdot[i] = h00 * s.qdot(a, i) + h * h10 * s.qddot(a, i) + h01 * s.qdot(b, i) + h * h11 * s.qddot(b, i);
+    qddot[i] = (1 - x) * s.qddot(a, i) + x * s.qddot(b, i);
+  }
+}
+
+std::vector<double> trajectory_breakpoints(const TrajectorySpec& s, double duration) {
+  const double end = s.times.back();
+  if (end > 0 && end < duration) return {end};
+  return {};
+}
+
 }  // namespace mrac

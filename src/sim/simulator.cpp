@@ -70,7 +70,10 @@ class ClosedLoop {
       : d_(d), s_(d.scenario), model_(model_of(d)), controller_(make_controller(d, *model_)),
         llt_(model_->dof()) {  // sized in place: assigning a sized LLT reads its unset m_info (UBSan)
     n_ = model_->dof();
-    for (int i = 0; i < n_; ++i) {
+    // A played trajectory gives q_d directly: no reference-model states (a reference_model in
+    // the design is then unused).
+    traj_ = s_.trajectory ? &*s_.trajectory : nullptr;
+    for (int i = 0; i < n_ && !traj_; ++i) {
       refs_.push_back(realize(d.reference_models.at(static_cast<std::size_t>(i)),
                               d.source + ": " + d.reference_model_paths.at(static_cast<std::size_t>(i))));
       ref_offset_.push_back(ref_states_);
@@ -189,6 +192,11 @@ class ClosedLoop {
   double* scratch_dx() { return scratch_.data(); }
 
   void reference_outputs(const double* x, double t) {
+    if (traj_) {
+      evaluate_trajectory(*traj_, t, segment_mid_, in_.qd, in_.qd_dot, in_.qd_ddot);
+      in_.r = in_.qd;  // logged as r (same size: no allocation)
+      return;
+    }
     for (int i = 0; i < n_; ++i) {
       const ReferenceModel& rm = refs_[static_cast<std::size_t>(i)];
       const Eigen::Map<const Eigen::VectorXd> z(x + 2 * n_ + ref_offset_[static_cast<std::size_t>(i)], rm.order);
@@ -200,13 +208,13 @@ class ClosedLoop {
   }
 
   void reference_derivatives(const double* x, double* dx) const {
-    for (int i = 0; i < n_; ++i) {
-      const ReferenceModel& rm = refs_[static_cast<std::size_t>(i)];
-      const int base = 2 * n_ + ref_offset_[static_cast<std::size_t>(i)];
+    for (std::size_t i = 0; i < refs_.size(); ++i) {
+      const ReferenceModel& rm = refs_[i];
+      const int base = 2 * n_ + ref_offset_[i];
       double feedback = 0;
       for (int k = 0; k < rm.order; ++k) feedback += rm.a[k] * x[base + k];
       for (int k = 0; k + 1 < rm.order; ++k) dx[base + k] = x[base + k + 1];
-      dx[base + rm.order - 1] = in_.r[i] - feedback;
+      dx[base + rm.order - 1] = in_.r[static_cast<Eigen::Index>(i)] - feedback;
     }
   }
 
@@ -220,6 +228,7 @@ class ClosedLoop {
   std::unique_ptr<RobotModel> model_;
   std::unique_ptr<Controller> controller_;
   int n_ = 0, ref_states_ = 0, ctrl_offset_ = 0, dim_ = 0;
+  const TrajectorySpec* traj_ = nullptr;  // scenario.trajectory, or null: q_d = W_m r
   std::vector<ReferenceModel> refs_;
   std::vector<int> ref_offset_;
   ControlInput in_;
@@ -239,6 +248,8 @@ std::vector<double> segment_boundaries(const ScenarioSpec& s) {
   if (s.sampling_period > 0) b.reserve(static_cast<std::size_t>(s.duration / s.sampling_period) + 64);
   for (const auto& sig : s.reference)
     for (double t : signal_breakpoints(sig, s.duration)) b.push_back(t);
+  if (s.trajectory)
+    for (double t : trajectory_breakpoints(*s.trajectory, s.duration)) b.push_back(t);
   if (s.payload_time > 0 && s.payload_time < s.duration) b.push_back(s.payload_time);
   if (s.sampling_period > 0)
     for (long k = 1; k * s.sampling_period < s.duration; ++k) b.push_back(static_cast<double>(k) * s.sampling_period);
@@ -318,6 +329,13 @@ std::vector<std::string> log_columns(const Design& d) {
 namespace {
 void require_sections(const Design& design) {
   if (!design.has_scenario) fail(design.source + ": scenario", "is required for simulation but missing");
+  if (design.scenario.trajectory) {
+    // Checked at load too; repeated for designs changed in code.
+    if (design.has_controller && design.controller.type != "computed_torque")
+      fail(design.source + ": scenario.trajectory",
+           "only controller.type \"computed_torque\" can play a trajectory (got \"" + design.controller.type + "\")");
+    return;  // q_d comes from the trajectory: no reference model needed
+  }
   if (design.reference_models.empty()) fail(design.source + ": reference_model", "is required for simulation but missing");
 }
 }  // namespace

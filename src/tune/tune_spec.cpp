@@ -65,9 +65,12 @@ std::vector<TuneScenario> read_scenarios(ObjectReader& r, const std::string& key
   return out;
 }
 
+}  // namespace
+
 StageSpec read_stage(ObjectReader& parent, const std::string& key, const std::vector<std::string>& allowed,
-                     const std::string& fallback) {
+                     const std::string& fallback, int default_evaluations) {
   StageSpec st;
+  st.max_evaluations = default_evaluations;
   auto node = parent.find(key);
   if (!node) {
     st.algorithm = fallback;
@@ -77,7 +80,7 @@ StageSpec read_stage(ObjectReader& parent, const std::string& key, const std::ve
   st.algorithm = r.string("algorithm", fallback);
   require(st.algorithm.empty() || std::find(allowed.begin(), allowed.end(), st.algorithm) != allowed.end(),
           r.child_path("algorithm"), "unknown or unsuitable algorithm \"" + st.algorithm + "\" (accepted: " + join(allowed) + ")");
-  st.max_evaluations = r.has("max_evaluations") ? r.at("max_evaluations").integer() : 100;
+  st.max_evaluations = r.has("max_evaluations") ? r.at("max_evaluations").integer() : default_evaluations;
   require(st.max_evaluations >= 1, r.child_path("max_evaluations"), "must be >= 1");
   st.max_time = r.number("max_time", 0.0);
   require(st.max_time >= 0, r.child_path("max_time"), "must be >= 0 [s] (0: no time budget)");
@@ -92,8 +95,6 @@ StageSpec read_stage(ObjectReader& parent, const std::string& key, const std::ve
   r.finish();
   return st;
 }
-
-}  // namespace
 
 const std::vector<std::string>& global_algorithms() {
   static const std::vector<std::string> v = {"GN_DIRECT", "GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES", "GN_ESCH",

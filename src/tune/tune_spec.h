@@ -7,6 +7,10 @@
 
 namespace mrac {
 
+namespace config {
+class ObjectReader;
+}
+
 // One free variable: the number at `path` in the design ("controller.gamma",
 // "controller.observer.L1[1]"). Without an index, an array there is tied: one value for all.
 struct TuneVariable {
@@ -64,5 +68,11 @@ TuneSpec parse_tune_spec(const std::string& tune_json, const std::string& source
 const std::vector<std::string>& global_algorithms();
 const std::vector<std::string>& local_algorithms();
 bool algorithm_supports_constraints(const std::string& name);
+
+// An optimizer stage at parent.<key> ({"algorithm", "max_evaluations", "max_time", "xtol_rel",
+// "ftol_rel", "local_algorithm"}); absent: `fallback` with default_evaluations. The algorithm
+// must be one of `allowed`. Shared by the sections that run NLopt (tune, excite).
+StageSpec read_stage(config::ObjectReader& parent, const std::string& key, const std::vector<std::string>& allowed,
+                     const std::string& fallback, int default_evaluations = 100);
 
 }  // namespace mrac

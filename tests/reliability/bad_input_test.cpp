@@ -104,7 +104,8 @@ TEST(ReliabilityBadInputCorpus, TableCoversTheCorpus) {
   std::set<std::string> in_table;
   for (const auto& c : cases) {
     EXPECT_TRUE(in_table.insert(c.file).second) << "listed twice: " << c.file;
-    EXPECT_TRUE(c.command == "synth" || c.command == "simulate" || c.command == "tune" || c.command == "identify")
+    EXPECT_TRUE(c.command == "synth" || c.command == "simulate" || c.command == "tune" || c.command == "identify" ||
+                c.command == "excite")
         << c.file << ": " << c.command;
   }
   std::string designs_text;
