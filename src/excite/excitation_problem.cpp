@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <thread>
+#include <random>
+#include <cstdlib>
 
 #include "common/error.h"
 #include "common/smooth_sign.h"
@@ -57,6 +59,7 @@ struct ExcitationWorkspace::Chunk {
   std::vector<Eigen::MatrixXd> G;      // per joint: m x m (lower triangle)
   Eigen::MatrixXd Y;
   Eigen::VectorXd q, qd, qdd, tau, tau_max;
+  std::vector<double> spacer;
 };
 
 ExcitationWorkspace::ExcitationWorkspace(const ExcitationProblem& p) {
@@ -68,14 +71,20 @@ ExcitationWorkspace::ExcitationWorkspace(const ExcitationProblem& p) {
     chunk->begin = M * c / kChunks;
     chunk->end = M * (c + 1) / kChunks;
     chunk->rows.resize(n, m);
-    chunk->W.assign(static_cast<std::size_t>(n), identify::RowMatrix(chunk->end - chunk->begin, m));
-    chunk->G.assign(static_cast<std::size_t>(n), Eigen::MatrixXd(m, m));
+    for (int j = 0; j < n; ++j) {
+      const auto k = static_cast<Eigen::Index>(p.active_[static_cast<std::size_t>(j)].size());
+      chunk->W.emplace_back(chunk->end - chunk->begin, k);
+      chunk->G.emplace_back(k, k);
+    }
     chunk->Y.resize(n, p.layout_.theta_count);
     for (auto* v : {&chunk->q, &chunk->qd, &chunk->qdd, &chunk->tau, &chunk->tau_max}) v->resize(n);
+    // 4 KiB allocated last keeps the next chunk's small buffers off this chunk's cache lines.
+    chunk->spacer.resize(512);
     chunks_.push_back(std::move(chunk));
   }
   G_.resize(m, m);
   Gw_.resize(m, m);
+  for (const auto& cols : p.active_) Gj_.emplace_back(cols.size(), cols.size());
 }
 
 ExcitationWorkspace::~ExcitationWorkspace() = default;
@@ -97,6 +106,10 @@ ExcitationProblem::ExcitationProblem(const Design& design, const ExciteSpec& spe
          "is needed by mrac excite to predict the torque along the trajectory (give theta or physical)");
   threads_ = spec.threads > 0 ? spec.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads_ = std::min(threads_, kChunks);
+  // Below about 1e5 multiply-adds of regressor rows per evaluation a second thread costs more
+  // (its start, ~60 us here) than it saves (the real two-link arm: 4e4).
+  if (static_cast<double>(n_) * layout_.size * spec.grid_points < 1e5) threads_ = 1;
+  find_active_columns();
   grid_ = period_grid(spec.period, spec.grid_points);
   series_.matrices(grid_, Pq_, Pqd_, Pqdd_);
   torque_limited_ = (spec.limits.torque.array() < kInf).any();
@@ -118,6 +131,37 @@ ExcitationProblem::ExcitationProblem(const Design& design, const ExciteSpec& spe
 
 ExcitationProblem::~ExcitationProblem() = default;
 
+void ExcitationProblem::find_active_columns() {
+  // A serial chain's joint j feels only the bodies beyond it, and friction columns belong to one
+  // joint: most of each joint's row is structurally zero (exactly 0.0, never computed). Columns
+  // that are zero at 16 random states inside the limits are zero everywhere; the information
+  // matrix is accumulated on the others only (a fourth of the flops for a 7-joint arm). The
+  // oracle test compares the result with identify's full regression.
+  const int m = layout_.size;
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<std::vector<bool>> used(static_cast<std::size_t>(n_), std::vector<bool>(static_cast<std::size_t>(m), false));
+  identify::RowMatrix rows(n_, m);
+  Eigen::MatrixXd Y(n_, layout_.theta_count);
+  Eigen::VectorXd q(n_), qd(n_), qdd(n_);
+  const ExciteLimits& l = spec_.limits;
+  for (int k = 0; k < 16; ++k) {
+    for (int j = 0; j < n_; ++j) {
+      q[j] = l.q_min[j] + u(rng) * (l.q_max[j] - l.q_min[j]);
+      qd[j] = (2 * u(rng) - 1) * l.qdot[j];
+      qdd[j] = (2 * u(rng) - 1) * l.qddot[j];
+    }
+    identify::regression_rows(*model_, layout_, identify_.friction, q, qd, qdd, Y, rows);
+    for (int j = 0; j < n_; ++j)
+      for (int c = 0; c < m; ++c)
+        if (rows(j, c) != 0) used[static_cast<std::size_t>(j)][static_cast<std::size_t>(c)] = true;
+  }
+  active_.assign(static_cast<std::size_t>(n_), {});
+  for (int j = 0; j < n_; ++j)
+    for (int c = 0; c < m; ++c)
+      if (used[static_cast<std::size_t>(j)][static_cast<std::size_t>(c)]) active_[static_cast<std::size_t>(j)].push_back(c);
+}
+
 Eigen::MatrixXd ExcitationProblem::coefficients(const Eigen::VectorXd& z) const {
   const int F = series_.free_variables();
   Eigen::MatrixXd C(series_.coefficients(), n_);
@@ -138,7 +182,8 @@ double kinematic_factor(const ExciteLimits& l, const Eigen::VectorXd& q0, int j,
   const double v = qd.cwiseAbs().maxCoeff(), a = qdd.cwiseAbs().maxCoeff();
   if (v > 0) s = std::min(s, l.qdot[j] / v);
   if (a > 0) s = std::min(s, l.qddot[j] / a);
-  return s;
+  // A relative 1e-12 inside: the rounding of s times the extreme value never crosses the limit.
+  return s * (1 - 1e-12);
 }
 
 }  // namespace
@@ -166,12 +211,6 @@ CandidateValue ExcitationProblem::evaluate_coefficients(const Eigen::MatrixXd& C
     ws.Qd_.col(j) *= s;
     ws.Qdd_.col(j) *= s;
   }
-  const double alpha = torque_limited_ && spec_.torque_scaling ? torque_feasible_amplitude(ws) : 1.0;
-  if (alpha < 1) {
-    ws.Q_ *= alpha;
-    ws.Qd_ *= alpha;
-    ws.Qdd_ *= alpha;
-  }
   const Eigen::VectorXd& vis = design_.robot.viscous;
   const Eigen::VectorXd& cou = design_.robot.coulomb;
   auto run_chunk = [&](ExcitationWorkspace::Chunk& c) {
@@ -181,7 +220,11 @@ CandidateValue ExcitationProblem::evaluate_coefficients(const Eigen::MatrixXd& C
       c.qd = ws.Qd_.row(i).transpose();
       c.qdd = ws.Qdd_.row(i).transpose();
       identify::regression_rows(*c.model, layout_, identify_.friction, c.q, c.qd, c.qdd, c.Y, c.rows);
-      for (int j = 0; j < n_; ++j) c.W[static_cast<std::size_t>(j)].row(i - c.begin) = c.rows.row(j);
+      for (int j = 0; j < n_; ++j) {
+        const std::vector<int>& cols = active_[static_cast<std::size_t>(j)];
+        auto out = c.W[static_cast<std::size_t>(j)].row(i - c.begin);
+        for (std::size_t a = 0; a < cols.size(); ++a) out[static_cast<Eigen::Index>(a)] = c.rows(j, cols[a]);
+      }
       if (torque_limited_) {
         c.tau.noalias() = c.Y * theta_;
         for (int j = 0; j < n_; ++j) {
@@ -199,15 +242,38 @@ CandidateValue ExcitationProblem::evaluate_coefficients(const Eigen::MatrixXd& C
     }
   };
   for_chunks(ws, run_chunk);
+  // Torque scaling: only a candidate that exceeds a limit at full amplitude pays for the
+  // bisection and a second pass (most do not when the kinematic limits bind first).
+  double alpha = 1;
+  if (torque_limited_ && spec_.torque_scaling) {
+    double worst = 0;
+    for (const auto& c : ws.chunks_) worst = std::max(worst, c->tau_max.cwiseQuotient(spec_.limits.torque).maxCoeff());
+    if (worst > 1) {
+      alpha = torque_feasible_amplitude(ws);
+      ws.Q_ *= alpha;
+      ws.Qd_ *= alpha;
+      ws.Qdd_ *= alpha;
+      for_chunks(ws, run_chunk);
+    }
+  }
   ws.G_.setZero();
   ws.Gw_.setZero();
   Eigen::VectorXd tau_max = Eigen::VectorXd::Zero(n_);
-  for (const auto& c : ws.chunks_) {
-    for (int j = 0; j < n_; ++j) {
-      ws.G_ += c->G[static_cast<std::size_t>(j)];
-      ws.Gw_ += c->G[static_cast<std::size_t>(j)] / (spec_.torque_noise[j] * spec_.torque_noise[j]);
-    }
-    tau_max = tau_max.cwiseMax(c->tau_max);
+  for (const auto& c : ws.chunks_) tau_max = tau_max.cwiseMax(c->tau_max);
+  for (int j = 0; j < n_; ++j) {
+    // The joint's compact block, summed over chunks in their order, then scattered: the
+    // columns are ascending, so the lower triangle lands in the lower triangle.
+    const std::vector<int>& cols = active_[static_cast<std::size_t>(j)];
+    Eigen::MatrixXd& Gj = ws.Gj_[static_cast<std::size_t>(j)];
+    Gj.setZero();
+    for (const auto& c : ws.chunks_) Gj += c->G[static_cast<std::size_t>(j)];
+    const double w = 1 / (spec_.torque_noise[j] * spec_.torque_noise[j]);
+    for (std::size_t b = 0; b < cols.size(); ++b)
+      for (std::size_t a = b; a < cols.size(); ++a) {
+        const double g = Gj(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+        ws.G_(cols[a], cols[b]) += g;
+        ws.Gw_(cols[a], cols[b]) += w * g;
+      }
   }
   ws.G_ = ws.G_.selfadjointView<Eigen::Lower>();
   ws.Gw_ = ws.Gw_.selfadjointView<Eigen::Lower>();
@@ -233,6 +299,13 @@ CandidateValue ExcitationProblem::evaluate_coefficients(const Eigen::MatrixXd& C
     const double top = eig.eigenvalues().maxCoeff(), bottom = eig.eigenvalues().minCoeff();
     if (bottom > kSingularEigenvalue * top) v.condition_number = std::sqrt(top / bottom);
     log_condition = 0.5 * std::log(top / std::max(bottom, kSingularEigenvalue * top));
+    if (spec_.smoothing > 0) {
+      // 0.5 log of (power mean of order p of lambda) / (power mean of order -p): tends to
+      // 0.5 log(lambda_max / lambda_min) as p grows, smooth for finite p (docs/excitation.md).
+      const double p = spec_.smoothing;
+      const Eigen::ArrayXd l = eig.eigenvalues().array().max(kSingularEigenvalue * top) / top;
+      log_condition = 0.5 * (std::log(l.pow(p).mean()) / p + std::log(l.pow(-p).mean()) / p);
+    }
   }
   Eigen::LLT<Eigen::MatrixXd> llt(ws.Gw_);
   v.log_det = llt.info() == Eigen::Success ? 2 * llt.matrixLLT().diagonal().array().log().sum() : -kInf;
@@ -247,12 +320,14 @@ CandidateValue ExcitationProblem::evaluate_coefficients(const Eigen::MatrixXd& C
 
 template <typename F>
 void ExcitationProblem::for_chunks(ExcitationWorkspace& ws, F&& run_chunk) const {
+  // Thread t takes a contiguous range of chunks: their scratch was allocated one after the other,
+  // and interleaved chunks on two threads share cache lines (false sharing halves the speed).
+  auto range = [&](int t) {
+    for (int c = kChunks * t / threads_; c < kChunks * (t + 1) / threads_; ++c) run_chunk(*ws.chunks_[static_cast<std::size_t>(c)]);
+  };
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads_; ++t)
-    pool.emplace_back([&, t] {
-      for (int c = t; c < kChunks; c += threads_) run_chunk(*ws.chunks_[static_cast<std::size_t>(c)]);
-    });
-  for (int c = 0; c < kChunks; c += threads_) run_chunk(*ws.chunks_[static_cast<std::size_t>(c)]);
+  for (int t = 1; t < threads_; ++t) pool.emplace_back(range, t);
+  range(0);
   for (auto& th : pool) th.join();
 }
 
@@ -280,7 +355,6 @@ double ExcitationProblem::torque_ratio(ExcitationWorkspace& ws, double alpha) co
 }
 
 double ExcitationProblem::torque_feasible_amplitude(ExcitationWorkspace& ws) const {
-  if (torque_ratio(ws, 1.0) <= 1) return 1.0;
   double lo = 0, hi = 1;  // alpha = 0 (rest at q0) is feasible: checked at construction
   for (int k = 0; k < kAmplitudeBisections; ++k) {
     const double mid = 0.5 * (lo + hi);

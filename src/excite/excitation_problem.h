@@ -105,6 +105,8 @@ class ExcitationProblem {
   Eigen::VectorXd grid_, theta_;
   Eigen::MatrixXd Pq_, Pqd_, Pqdd_;      // grid x 2N
   bool torque_limited_ = false;
+  std::vector<std::vector<int>> active_;  // per joint: the columns of W its rows can fill
+  void find_active_columns();
   template <typename F>
   void for_chunks(ExcitationWorkspace& ws, F&& run_chunk) const;
   // Max over joints and grid of |tau_j| / limit_j along q0 + alpha (the workspace's motion).
@@ -126,6 +128,7 @@ class ExcitationWorkspace {
   struct Chunk;
   std::vector<std::unique_ptr<Chunk>> chunks_;
   Eigen::MatrixXd Q_, Qd_, Qdd_, G_, Gw_;
+  std::vector<Eigen::MatrixXd> Gj_;  // per joint, on its active columns
 };
 
 }  // namespace mrac::excite

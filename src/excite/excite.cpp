@@ -126,6 +126,29 @@ ExcitationResult design_excitation(const Design& design, const ExciteSpec& spec,
       if (h.evaluation % 100 == 0) progress(h.stage, h.evaluation, h.best_cost, elapsed());
     };
   result.optimization = optimize(op, spec.global, spec.local, spec.seed, report);
+  // Restarts of the local stage from its own result: a fresh simplex (a tenth of each range)
+  // leaves the small steps a converged SBPLX ends with, which in 100+ dimensions often stops on
+  // a ridge of the max/min eigenvalue ratio rather than at a minimum.
+  for (int k = 0; k < spec.local_restarts && !spec.local.algorithm.empty(); ++k) {
+    op.start = result.optimization.best_u;
+    StageSpec none;
+    none.algorithm.clear();
+    const OptimizationResult more = optimize(op, none, spec.local, spec.seed + 2 + static_cast<unsigned>(k), report);
+    OptimizationResult& r = result.optimization;
+    for (auto st : more.stages) {
+      st.stage = "local restart " + std::to_string(k + 1);
+      r.stages.push_back(st);
+    }
+    for (auto h : more.history) {
+      h.evaluation += r.evaluations;
+      r.history.push_back(h);
+    }
+    r.evaluations += more.evaluations;
+    if (more.best_cost < r.best_cost) {
+      r.best_cost = more.best_cost;
+      r.best_u = more.best_u;
+    }
+  }
 
   const Eigen::VectorXd period_times = times_of_period(spec);
   const Eigen::MatrixXd best = problem.coefficients(box_to_z(problem, result.optimization.best_u));

@@ -25,7 +25,7 @@ constexpr int kMaxHarmonics = 50;
 constexpr int kMaxGridPoints = 100000;
 constexpr double kMaxTrajectoryRows = 1e7;
 // Default budgets: about a minute for a 7-joint arm with 10 harmonics on two cores (docs/excitation.md).
-constexpr int kGlobalEvaluations = 3000, kLocalEvaluations = 3000;
+constexpr int kGlobalEvaluations = 1000, kLocalEvaluations = 15000;
 
 std::string index_path(const Node& node, int j) {
   return node.path() + (node.json().is_array() ? "[" + std::to_string(j) + "]" : "");
@@ -151,6 +151,15 @@ ExciteSpec read_spec(const Node& node, const Design& design) {
       const int v = seed->integer();
       require(v >= 0, seed->path(), "must be >= 0");
       s.seed = static_cast<unsigned>(v);
+    }
+    if (auto p = opt.find("smoothing")) {
+      s.smoothing = p->number();
+      require(s.smoothing == 0 || (s.smoothing >= 1 && s.smoothing <= 64), p->path(),
+              "must be 0 (exact condition number) or an exponent from 1 to 64");
+    }
+    if (auto k = opt.find("local_restarts")) {
+      s.local_restarts = k->integer();
+      require(s.local_restarts >= 0 && s.local_restarts <= 100, k->path(), "must be from 0 to 100");
     }
     if (auto t = opt.find("threads")) {
       s.threads = t->integer();

@@ -32,6 +32,10 @@ struct ExciteSpec {
   double sample_rate = 1000;     // [Hz] rows of trajectory.csv, and of the log the std prediction assumes
   Eigen::VectorXd torque_noise;  // [N m] per joint: std of the logged torque (prediction, D-optimal weights)
   StageSpec global, local;       // NLopt stages
+  // criterion "condition_number": the optimizer minimizes a smooth stand-in, the ratio of the
+  // power means of order +-smoothing of the eigenvalues (0: the exact max / min ratio).
+  double smoothing = 16;
+  int local_restarts = 0;       // the local stage run again from its result, each with its budget
   unsigned seed = 1;
   int threads = 0;               // 0: the machine's cores; results do not depend on it
   int random_candidates = 100;   // random feasible trajectories evaluated for comparison

@@ -77,6 +77,29 @@ TEST(Excite, CriterionOnTheGridMatchesIdentifysExcitationAnalysis) {
   }
 }
 
+TEST(Excite, CriterionMatchesIdentifyOnTheSevenJointArm) {
+  // The chain path: base parameters, and the accumulation on each joint's structurally nonzero
+  // columns only (excitation_problem.cpp), against identify's full regression.
+  Design design = load_design(source_path("data/examples/excitation/excite_iiwa7.json"));
+  excite::ExciteSpec spec = excite::read_excite_spec(design);
+  spec.harmonics = 3;
+  spec.grid_points = 200;
+  const identify::IdentifySpec id = identify::read_identify_spec(design, false);
+  const ExcitationProblem p(design, spec, id);
+  ExcitationWorkspace ws(p);
+  EXPECT_EQ(p.joints(), 7);
+  for (unsigned seed : {1u, 2u}) {
+    const Eigen::MatrixXd C = p.kinematic_scaled(p.coefficients(random_z(p, seed)), p.grid());
+    const excite::CandidateValue v = p.evaluate_coefficients(C, ws);
+    const excite::Information info =
+        p.information(excite::sample(p.series(), spec.q0, C, p.grid()), static_cast<double>(p.grid().size()));
+    ASSERT_TRUE(std::isfinite(info.condition_number));
+    // cond ~ 1e2..1e3 here: the normal equations lose cond^2 eps ~ 1e-10 relative.
+    EXPECT_NEAR(v.condition_number / info.condition_number, 1, 1e-7) << "seed " << seed;
+    EXPECT_NEAR(v.log_det, info.log_det, 1e-7 * std::abs(info.log_det)) << "seed " << seed;
+  }
+}
+
 TEST(Excite, PredictedStdMatchesMonteCarloWeightedLeastSquares) {
   Case s(two_link_design());
   const ExcitationProblem p(s.design, s.spec, s.id);
