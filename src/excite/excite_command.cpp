@@ -180,17 +180,30 @@ std::string report(const Design& design, const ExciteSpec& spec, const excite::E
   return md.str();
 }
 
-void write_plots(const std::filesystem::path& dir, int n) {
+// Limits per joint as text for a plot title ("limits: +-5 / +-5").
+std::string limits_text(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  std::string t = "limits";
+  for (Eigen::Index j = 0; j < hi.size(); ++j) {
+    t += (j ? " / " : ": ");
+    t += lo.size() ? fmt(lo[j], 3) + " .. " + fmt(hi[j], 3) : "+-" + fmt(hi[j], 3);
+  }
+  return t;
+}
+
+void write_plots(const std::filesystem::path& dir, const ExciteSpec& spec, int n) {
+  const auto& L = spec.limits;
+  const Eigen::VectorXd none;
   const struct {
     const char* column;
     const char* name;
     const char* label;
-  } quantities[] = {{"q", "trajectory_q", "q [rad]"},
-                    {"qdot", "trajectory_qdot", "qdot [rad/s]"},
-                    {"qddot", "trajectory_qddot", "qddot [rad/s^2]"},
-                    {"tau", "trajectory_torque", "predicted torque [N m]"}};
+    std::string limits;
+  } quantities[] = {{"q", "trajectory_q", "q [rad]", limits_text(L.q_min, L.q_max)},
+                    {"qdot", "trajectory_qdot", "qdot [rad/s]", limits_text(none, L.qdot)},
+                    {"qddot", "trajectory_qddot", "qddot [rad/s^2]", limits_text(none, L.qddot)},
+                    {"tau", "trajectory_torque", "predicted torque [N m]", limits_text(none, L.torque)}};
   for (const auto& q : quantities) {
-    PlotSpec plot{q.name, std::string("Excitation trajectory: ") + q.label, "t [s]", q.label, {}};
+    PlotSpec plot{q.name, std::string("Excitation trajectory: ") + q.label + " (" + q.limits + ")", "t [s]", q.label, {}};
     for (int j = 1; j <= n; ++j)
       plot.series.push_back({"trajectory.csv", "t", q.column + std::to_string(j), "joint " + std::to_string(j)});
     if (!render_plot(dir, plot)) {
@@ -230,8 +243,8 @@ int run_excite_command(const std::string& design_path, const std::string& out_di
                          result.logs[k].trajectory, result.logs[k].torque);
   write_text(out.file("excitation.json"), result_json(design, spec, problem, result));
   write_text(out.file("report.md"), report(design, spec, problem, result));
-  write_text(out.file("config.json"), design.effective_json + "\n");
-  if (spec.plots) write_plots(out.staging(), design.robot.joints);
+  write_text(out.file("config.json"), spec.effective_design + "\n");
+  if (spec.plots) write_plots(out.staging(), spec, design.robot.joints);
   out.commit();
   for (const auto& note : result.notes) std::cerr << "mrac excite: note: " << note << "\n";
   std::cerr << "mrac excite: condition number " << fmt(result.designed.condition_number) << " (best of "

@@ -83,11 +83,32 @@ void read_limits(const Node& node, const Design& design, ExciteSpec& s) {
     for (int j = 0; j < n; ++j)
       if (design.scenario.torque_limit[j] > 0) l.torque[j] = design.scenario.torque_limit[j];
     l.torque_source = "scenario.torque_limit";
+    r.record("torque", config::to_json(l.torque.cwiseMin(1e300)));
   } else if (const auto effort = description_limits(design, &ChainJoint::effort_limit)) {
     l.torque = *effort;
     l.torque_source = "the robot description's effort limits";
+    r.record("torque", config::to_json(l.torque));
   }
   r.finish();
+}
+
+Json stage_json(const StageSpec& st) {
+  return {{"algorithm", st.algorithm}, {"max_evaluations", st.max_evaluations}, {"max_time", st.max_time},
+          {"xtol_rel", st.xtol_rel}, {"ftol_rel", st.ftol_rel}};
+}
+
+// The values this section used that the design left out, into the effective design (record
+// writes only keys that are absent).
+void record_defaults(ObjectReader& r, const ExciteSpec& s) {
+  r.record("harmonics", s.harmonics);
+  r.record("periods", s.periods);
+  r.record("q0", config::to_json(s.q0));
+  r.record("grid_points", s.grid_points);
+  r.record("random_candidates", s.random_candidates);
+  r.record("plots", s.plots);
+  r.record("optimizer", Json{{"global", stage_json(s.global)}, {"local", stage_json(s.local)}, {"seed", s.seed},
+                             {"threads", s.threads}, {"smoothing", s.smoothing}, {"local_restarts", s.local_restarts},
+                             {"torque", s.torque_scaling ? "scale" : "penalty"}, {"torque_penalty", s.torque_penalty}});
 }
 
 ExciteSpec read_spec(const Node& node, const Design& design) {
@@ -184,6 +205,7 @@ ExciteSpec read_spec(const Node& node, const Design& design) {
     require(s.random_candidates >= 0 && s.random_candidates <= 100000, c->path(), "must be from 0 to 100000");
   }
   if (auto p = r.find("plots")) s.plots = p->boolean();
+  record_defaults(r, s);
   r.finish();
   return s;
 }
@@ -193,8 +215,13 @@ ExciteSpec read_spec(const Node& node, const Design& design) {
 ExciteSpec read_excite_spec(const Design& design) {
   if (design.excite_json.empty()) fail(design.source + ": excite", "is required for excitation design but missing");
   const Json document = config::parse_json_text(design.excite_json, design.source);
+  Json effective = document;  // the readers write the defaults they apply into it
   try {
-    return read_spec(Node(document, "excite"), design);
+    ExciteSpec spec = read_spec(Node(document, "excite", &effective), design);
+    Json full = Json::parse(design.effective_json);
+    full["excite"] = effective;
+    spec.effective_design = full.dump(2);
+    return spec;
   } catch (const InputError& e) {
     throw InputError(design.source + ": " + e.where(), e.rule());
   }

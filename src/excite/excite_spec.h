@@ -44,6 +44,7 @@ struct ExciteSpec {
   bool torque_scaling = true;
   double torque_penalty = 100;   // weight of sum_j max(0, max|tau_j| / limit_j - 1)^2 in the objective
   bool plots = true;
+  std::string effective_design;  // the design's effective JSON, with this section's defaults made explicit
 };
 
 // Reads design.excite_json. Errors: InputError "<design file>: excite.<path>: <rule>".

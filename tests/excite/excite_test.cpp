@@ -239,6 +239,13 @@ TEST(Excite, CommandWritesAPlayableTrajectoryAndItsReport) {
       C(k, jn) = j["joints"][jn]["a"][k].get<double>();
       C(4 + k, jn) = j["joints"][jn]["b"][k].get<double>();
     }
+  // The effective design states every default and reproduces the trajectory byte for byte.
+  const auto effective = nlohmann::json::parse(read_text(dir + "/out/config.json"));
+  EXPECT_EQ(effective["excite"]["optimizer"]["local"]["algorithm"], "LN_SBPLX");
+  EXPECT_EQ(effective["excite"]["periods"], 1);
+  const CommandResult again = run_mrac("excite " + dir + "/out/config.json --out " + dir + "/again");
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_EQ(read_text(dir + "/again/trajectory.csv"), csv);
   const CsvTable table = read_csv(dir + "/out/trajectory.csv");
   const std::vector<double> t = table.column("t");
   ASSERT_EQ(t.size(), 1001u);  // 200 Hz x 5 s, and the final row at rest
