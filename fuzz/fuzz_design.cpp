@@ -1,5 +1,5 @@
 // libFuzzer target: design-file loading on arbitrary bytes. parse_design, then the readers of
-// the sections other commands read (tune, identify) and the MRAC synthesis of `mrac synth`.
+// the sections other commands read (tune, identify, excite) and the MRAC synthesis of `mrac synth`.
 // The contract: bad input is an mrac::InputError; any other exception, a crash, a sanitizer
 // report or a hang is a finding.
 #include <cstddef>
@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "config/design.h"
+#include "excite/excite_spec.h"
 #include "identify/identify_spec.h"
 #include "synth/mrac_synthesis.h"
 #include "tune/tune_spec.h"
@@ -31,6 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const mrac::Design design = mrac::parse_design(text, "fuzz.json", "/nonexistent/mrac-fuzz");
     if (!design.tune_json.empty()) refusal_allowed([&] { mrac::parse_tune_spec(design.tune_json, design.source); });
     if (!design.identify_json.empty()) refusal_allowed([&] { mrac::identify::read_identify_spec(design); });
+    if (!design.excite_json.empty()) refusal_allowed([&] { mrac::excite::read_excite_spec(design); });
     if (!design.reference_models.empty())
       refusal_allowed([&] {
         mrac::SynthesisOptions options;
