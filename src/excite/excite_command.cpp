@@ -1,7 +1,6 @@
 #include "excite/excite_command.h"
 
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -21,12 +20,6 @@ namespace {
 using Json = nlohmann::json;
 using excite::ExcitationResult;
 using excite::ExciteSpec;
-
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out.flush()) throw std::runtime_error("cannot write " + path.string());
-}
 
 // JSON has no infinity: null stands for it (and for NaN).
 Json number(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
@@ -241,9 +234,9 @@ int run_excite_command(const std::string& design_path, const std::string& out_di
   for (std::size_t k = 0; k < result.logs.size(); ++k)
     write_trajectory_csv(out.file("log_" + std::to_string(k) + "_" + result.logs[k].name + ".csv"),
                          result.logs[k].trajectory, result.logs[k].torque);
-  write_text(out.file("excitation.json"), result_json(design, spec, problem, result));
-  write_text(out.file("report.md"), report(design, spec, problem, result));
-  write_text(out.file("config.json"), spec.effective_design + "\n");
+  write_file_atomically(out.file("excitation.json"), result_json(design, spec, problem, result));
+  write_file_atomically(out.file("report.md"), report(design, spec, problem, result));
+  write_file_atomically(out.file("config.json"), spec.effective_design + "\n");
   if (spec.plots) write_plots(out.staging(), spec, design.robot.joints);
   out.commit();
   for (const auto& note : result.notes) std::cerr << "mrac excite: note: " << note << "\n";
