@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "common/error.h"
@@ -45,6 +46,45 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
+namespace {
+
+// nlohmann keeps the last of two equal keys in an object; JSON (RFC 8259) leaves it undefined,
+// and a design with "gamma" twice is a mistake, not a choice. Scans a text that parsed: a string
+// in an object where a key is expected is a key. Keys are compared as written (escapes not
+// decoded).
+void refuse_duplicate_keys(const std::string& text, const std::string& source) {
+  struct Frame {
+    bool object = false, expecting_key = false;
+    std::set<std::string> keys;
+  };
+  std::vector<Frame> stack;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '"') {
+      const std::size_t start = i;
+      for (++i; i < text.size() && text[i] != '"'; ++i)
+        if (text[i] == '\\') ++i;
+      if (!stack.empty() && stack.back().object && stack.back().expecting_key) {
+        const std::string key = text.substr(start + 1, i - start - 1);
+        if (!stack.back().keys.insert(key).second)
+          fail(source + ":" + line_column(text, start),
+               "duplicate key \"" + key + "\" in one object (only one value can hold; remove the other)");
+        stack.back().expecting_key = false;
+      }
+    } else if (c == '{') {
+      stack.push_back({true, true, {}});
+    } else if (c == '[') {
+      stack.push_back({false, false, {}});
+    } else if (c == '}' || c == ']') {
+      if (!stack.empty()) stack.pop_back();
+    } else if (c == ',' && !stack.empty() && stack.back().object) {
+      stack.back().expecting_key = true;
+    }
+  }
+}
+
+}  // namespace
+
 Json parse_json_text(const std::string& text, const std::string& source) {
   // Documents are copied and destroyed recursively: refuse absurd nesting up front, so a
   // hostile file cannot overflow the stack. Brackets inside strings do not count.
@@ -67,7 +107,9 @@ Json parse_json_text(const std::string& text, const std::string& source) {
     }
   }
   try {
-    return Json::parse(text);
+    Json document = Json::parse(text);
+    refuse_duplicate_keys(text, source);
+    return document;
   } catch (const Json::parse_error& error) {
     std::string what = error.what();
     // nlohmann's text is "[json.exception.parse_error.101] parse error at line 1, column 2: ..."

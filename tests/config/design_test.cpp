@@ -175,3 +175,26 @@ TEST(Design, EstimateAndBoundsFromAnIdentifiedJson) {
 
 }  // namespace
 }  // namespace mrac
+
+namespace mrac {
+namespace {
+
+// JSON leaves duplicate keys undefined and nlohmann keeps the last: a design with a key twice is
+// refused at the second one, in any object, at any depth; equal keys in different objects and
+// keys that only look alike inside strings are fine.
+TEST(DesignDuplicateKeys, RefusedWithTheLineAndColumnOfTheSecond) {
+  const std::string base = R"({"robot": {"model": "two_link_planar", "theta": [2, 1, 0.5, 1, 1]},)";
+  try {
+    parse_design(base + "\n \"description\": \"a\", \"description\": \"b\"}", "d.json");
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("d.json:2:22: duplicate key \"description\"", 0), 0u) << e.what();
+  }
+  EXPECT_THROW(parse_design(R"({"robot": {"model": "two_link_planar", "model": "two_link_planar", "theta": [2, 1, 0.5, 1, 1]}})", "d.json"),
+               InputError);
+  EXPECT_NO_THROW(parse_design(R"({"robot": {"model": "two_link_planar", "theta": [2, 1, 0.5, 1, 1],
+      "friction": {"viscous": [0, 0]}}, "description": "\"robot\": {\"model\": 1}, ,\"robot\""})", "d.json"));
+}
+
+}  // namespace
+}  // namespace mrac
