@@ -534,6 +534,20 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
   } else {
     fail(r.child_path("reference"), "is required but missing (or give \"trajectory\")");
   }
+  // A step after the end of the run never acts: almost certainly a wrong time or duration.
+  for (std::size_t j = 0; j < s.reference.size(); ++j) {
+    const SignalSpec& sig = s.reference[j];
+    const std::string at = r.child_path("reference") + (s.reference.size() > 1 && r.at("reference").json().is_array()
+                                                            ? "[" + std::to_string(j) + "]" : "");
+    if (sig.kind == SignalKind::step)
+      require(sig.time < s.duration, at + ".time",
+              "must be before the end of the run (scenario.duration " + format_number(s.duration) + " s; got " +
+                  format_number(sig.time) + " s): the step would never act");
+    if (sig.kind == SignalKind::steps && !sig.times.empty())
+      require(sig.times.back() < s.duration, at + ".times",
+              "must all be before the end of the run (scenario.duration " + format_number(s.duration) + " s; the last is " +
+                  format_number(sig.times.back()) + " s)");
+  }
   // The plant starts at rest at 0, or with a trajectory at its first sample (no transient).
   s.q0 = s.trajectory ? Eigen::VectorXd(s.trajectory->q.row(0).transpose()) : Eigen::VectorXd::Zero(n);
   s.qdot0 = s.trajectory ? Eigen::VectorXd(s.trajectory->qdot.row(0).transpose()) : Eigen::VectorXd::Zero(n);
@@ -601,6 +615,9 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
   if (auto pl = r.find("payload")) {
     ObjectReader pr(*pl);
     s.payload_time = non_negative(pr.at("time"));
+    require(s.payload_time < s.duration, pr.child_path("time"),
+            "must be before the end of the run (scenario.duration " + format_number(s.duration) + " s; got " +
+                format_number(s.payload_time) + " s): the payload would never act");
     const bool by_mass = pr.has("mass");
     require(by_mass != pr.has("delta_theta"), pl->path(), "give exactly one of \"mass\" or \"delta_theta\"");
     if (by_mass) {
