@@ -1,11 +1,13 @@
 // The `mrac` command line: synth, simulate, reproduce, tune, identify, excite, model. See docs/cli.md.
 // Exit status: 0 success, 2 bad input (message on stderr, nothing written), 1 internal error.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 
 #include "common/error.h"
 #include "config/design.h"
+#include "config/json_reader.h"
 #include "excite/excite_command.h"
 #include "identify/identify_command.h"
 #include "inspect/model_command.h"
@@ -21,9 +23,47 @@ namespace {
 int run_synth(const std::string& design_path, const std::string& out) {
   const mrac::Design design = mrac::load_design(design_path);
   const std::string text = mrac::synthesis_to_json(mrac::synthesize_design(design));
-  if (out.empty()) std::cout << text;
-  else mrac::write_file_atomically(out, text);
+  if (out.empty()) {
+    std::cout << text;
+    return 0;
+  }
+  // Like the commands that write folders: missing parent folders are created.
+  const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  if (ec) mrac::fail("--out", "cannot create the folder \"" + parent.string() + "\": " + ec.message());
+  mrac::write_file_atomically(out, text);
   return 0;
+}
+
+// A mistyped command or option, named with the nearest valid one (CLI11 only says "not expected").
+std::string usage_hint(const CLI::App& app, int argc, char** argv) {
+  std::vector<std::string> commands;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) commands.push_back(sub->get_name());
+  if (argc < 2) return "";
+  const std::string first = argv[1];
+  if (first.empty() || first[0] == '-') return "";
+  const auto known = std::find(commands.begin(), commands.end(), first);
+  if (known == commands.end()) {
+    const std::string guess = mrac::config::nearest(first, commands);
+    std::string all;
+    for (const auto& c : commands) all += (all.empty() ? "" : ", ") + c;
+    return "unknown command \"" + first + "\"" + (guess.empty() ? "" : " (did you mean \"" + guess + "\"?)") +
+           "; commands: " + all;
+  }
+  const CLI::App* sub = app.get_subcommand(first);
+  std::vector<std::string> options{"--help"};
+  for (const CLI::Option* o : sub->get_options())
+    for (const std::string& name : o->get_lnames()) options.push_back("--" + name);
+  for (int i = 2; i < argc; ++i) {
+    std::string token = argv[i];
+    if (token.rfind("--", 0) != 0) continue;
+    token = token.substr(0, token.find('='));
+    if (std::find(options.begin(), options.end(), token) != options.end()) continue;
+    const std::string guess = mrac::config::nearest(token, options);
+    return "unknown option \"" + token + "\" for " + first + (guess.empty() ? "" : " (did you mean \"" + guess + "\"?)");
+  }
+  return "";
 }
 
 int run_simulate(const std::string& design_path, const std::string& out) {
@@ -124,7 +164,8 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    std::cerr << "mrac: error: " << e.what() << " (run with --help for usage)\n";
+    const std::string hint = usage_hint(app, argc, argv);
+    std::cerr << "mrac: error: " << (hint.empty() ? std::string(e.what()) : hint) << " (run with --help for usage)\n";
     return 2;
   }
   try {

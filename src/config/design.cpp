@@ -344,7 +344,8 @@ ControllerSpec read_controller(const Node& node, const RobotSpec& robot, const s
     MracSpec& m = spec.mrac;
     if (auto lam = c.find("lambda")) m.lambda = lam->number();
     m.l = c.number("l", 1.0);
-    if (auto o = c.find("observer"); o || p > 0) read_observer(c, n, m.L1, m.L2);
+    // Synthesis does not use the observer; simulation requires it (make_controller).
+    if (c.has("observer")) read_observer(c, n, m.L1, m.L2);
     if (p > 0) {
       m.gamma = per_joint(c, "gamma", p, 0.1);
       const std::string law = c.string("adaptation_law", "descent");

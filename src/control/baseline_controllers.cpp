@@ -89,7 +89,12 @@ std::unique_ptr<Controller> make_controller(const Design& design, const RobotMod
   if (!design.has_controller) fail(where, "is required for simulation but missing");
   const ControllerSpec& c = design.controller;
   const Eigen::VectorXd& theta0 = design.scenario.theta_hat0;
-  if (c.type == "mrac") return std::make_unique<MracController>(model, c.mrac, synthesize_design(design), theta0);
+  if (c.type == "mrac") {
+    if (c.mrac.L1.size() != model.dof())
+      fail(where + ".observer", "is required for simulation (mrac synth does not use it): {\"L1\": ..., \"L2\": ...} "
+                                "or {\"bandwidth\": ..., \"damping\": ...}");
+    return std::make_unique<MracController>(model, c.mrac, synthesize_design(design), theta0);
+  }
   if (c.type == "hajjir_schwartz") return std::make_unique<HajjirSchwartzController>(model, c.hajjir_schwartz, theta0);
   return std::make_unique<ComputedTorqueController>(model, c.computed_torque, design.robot.theta);
 }

@@ -9,7 +9,11 @@
 namespace mrac {
 namespace {
 
+using testing::read_text;
 using testing::run_mrac;
+using testing::source_path;
+using testing::temp_dir;
+using testing::write_text;
 
 TEST(Cli, SynthPrintsThePaperGains) {
   const auto r = run_mrac("synth " + testing::source_path("data/paper/mrac.json"));
@@ -53,6 +57,35 @@ TEST(Cli, MissingFileAndUsageErrorsExitWith2) {
   EXPECT_EQ(run_mrac("synth /nonexistent/design.json").status, 2);
   EXPECT_EQ(run_mrac("frobnicate").status, 2);
   EXPECT_EQ(run_mrac("").status, 2);
+}
+
+TEST(Cli, MistypedCommandsAndOptionsAreNamedWithTheNearestValidOne) {
+  auto r = run_mrac("simlate x.json --out y");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unknown command \"simlate\" (did you mean \"simulate\"?)"), std::string::npos) << r.err;
+  r = run_mrac("simulate " + source_path("data/paper/mrac.json") + " --ot y");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unknown option \"--ot\" for simulate (did you mean \"--out\"?)"), std::string::npos) << r.err;
+  r = run_mrac("frobnicate");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unknown command \"frobnicate\"; commands: synth, simulate"), std::string::npos) << r.err;
+}
+
+TEST(Cli, SynthCreatesTheFolderOfOutAndNeedsNoObserver) {
+  const std::string dir = temp_dir("cli_synth_out");
+  // The paper's design without its observer: synthesis does not use it.
+  std::string text = read_text(source_path("data/paper/mrac.json"));
+  const auto at = text.find("\"observer\"");
+  ASSERT_NE(at, std::string::npos);
+  text.erase(at, text.find('}', at) + 2 - at);  // "observer": {...},
+  write_text(dir + "/no_observer.json", text);
+  auto r = run_mrac("synth " + dir + "/no_observer.json --out " + dir + "/new/sub/gains.json");
+  ASSERT_EQ(r.status, 0) << r.err << "\n" << text;
+  EXPECT_NE(read_text(dir + "/new/sub/gains.json").find("\"d0\""), std::string::npos);
+  // Simulation needs it, and says so.
+  r = run_mrac("simulate " + dir + "/no_observer.json --out " + dir + "/sim");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("controller.observer: is required for simulation"), std::string::npos) << r.err;
 }
 
 TEST(Cli, HelpAndVersion) {
