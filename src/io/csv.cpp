@@ -1,5 +1,6 @@
 #include "io/csv.h"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -51,9 +52,31 @@ const std::vector<double>& CsvTable::column(const std::string& name) const {
   return columns[index(name)];
 }
 
-CsvTable parse_csv(const std::string& text, const std::string& source) {
+// "1,5": a decimal comma (digits on both sides of a comma).
+bool has_decimal_comma(const std::string& line) {
+  for (std::size_t i = 1; i + 1 < line.size(); ++i)
+    if (line[i] == ',' && std::isdigit(static_cast<unsigned char>(line[i - 1])) &&
+        std::isdigit(static_cast<unsigned char>(line[i + 1])))
+      return true;
+  return false;
+}
+
+// A header of one field that holds ';' or tabs: the file uses another separator.
+void refuse_other_separator(const std::string& header, const std::string& next_line, const std::string& at) {
+  const bool semicolon = header.find(';') != std::string::npos, tab = header.find('\t') != std::string::npos;
+  if (!semicolon && !tab) return;
+  const std::string name = semicolon ? "';' (semicolon)" : "tab";
+  const bool commas = has_decimal_comma(next_line);
+  fail(at, "the header is one field separated by " + name + std::string(commas ? ", and the data use decimal commas" : "") +
+               ": this reader expects comma-separated values with a decimal point (export as CSV with ',' between "
+               "fields and '.' in numbers)");
+}
+
+CsvTable parse_csv(const std::string& text_in, const std::string& source) {
   CsvTable table;
   table.source = source;
+  // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first name.
+  const std::string text = text_in.rfind("\xEF\xBB\xBF", 0) == 0 ? text_in.substr(3) : text_in;
   std::istringstream in(text);
   std::string line;
   std::size_t line_number = 0;
@@ -63,6 +86,13 @@ CsvTable parse_csv(const std::string& text, const std::string& source) {
   }
   if (trim(line).empty()) fail(source, "empty file: expected a header line and data rows");
   table.header = split(line);
+  if (table.header.size() == 1) {
+    std::string next;
+    std::istringstream peek(text.substr(std::min(text.size(), static_cast<std::size_t>(in.tellg()))));
+    while (std::getline(peek, next) && trim(next).empty()) {
+    }
+    refuse_other_separator(line, next, where(source, line_number, 1));
+  }
   for (std::size_t j = 0; j < table.header.size(); ++j) {
     if (table.header[j].empty()) fail(where(source, line_number, j + 1), "empty column name in header");
     for (std::size_t k = 0; k < j; ++k)
@@ -77,7 +107,10 @@ CsvTable parse_csv(const std::string& text, const std::string& source) {
     if (fields.size() != table.header.size())
       fail(where(source, line_number, std::min(fields.size(), table.header.size()) + 1),
            "row has " + std::to_string(fields.size()) + " fields, the header has " +
-               std::to_string(table.header.size()));
+               std::to_string(table.header.size()) +
+               (fields.size() > table.header.size() && has_decimal_comma(line)
+                    ? " (decimal commas? numbers must use '.' as the decimal point)"
+                    : ""));
     for (std::size_t j = 0; j < fields.size(); ++j) {
       const std::string& f = fields[j];
       double value = 0;

@@ -176,6 +176,17 @@ TEST(ReliabilityBadInputGenerated, WideHeaderWithDuplicateAtTheEnd) {
   }
 }
 
+// Spreadsheet exports: a UTF-8 byte-order mark before the header is skipped (it would otherwise
+// be part of the first column's name, "\xEF\xBB\xBFtime", and the column "not found").
+TEST(ReliabilityCsv, AByteOrderMarkIsSkipped) {
+  const CsvTable t = parse_csv("\xEF\xBB\xBFtime,q1\n0,1\n0.1,2\n", "bom.csv");
+  ASSERT_EQ(t.header.size(), 2u);
+  EXPECT_EQ(t.header[0], "time");
+  EXPECT_EQ(t.column("q1")[1], 2.0);
+  // Only at the very start: a mark elsewhere stays a bad cell.
+  EXPECT_THROW(parse_csv("time,q1\n0,\xEF\xBB\xBF" "1\n", "bom.csv"), InputError);
+}
+
 // ---- bugs found by this corpus, fixed: regression tests -------------------------------------
 
 // 100000 nested arrays (200 kB) in a design file used to crash mrac (SIGSEGV: the recursive copy
