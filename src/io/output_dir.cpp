@@ -3,6 +3,8 @@
 #include <fstream>
 #include <random>
 #include <stdexcept>
+#include <cerrno>
+#include <csignal>
 #include <unistd.h>
 
 #include "common/error.h"
@@ -40,6 +42,29 @@ std::filesystem::path without_trailing_separators(std::filesystem::path p) {
   while (!p.empty() && p.filename().empty() && p.has_parent_path() && p.parent_path() != p) p = p.parent_path();
   return p;
 }
+
+// A run killed by a signal leaves its staging folder ".<name>.tmp-<pid>-<n>" (or, killed inside
+// commit(), the previous result "<name>.tmp-<pid>-<n>") behind. Removed by the next run into the
+// same folder when process <pid> no longer exists; a live pid (another run, or a reused pid) is
+// left alone.
+void remove_stale_siblings(const std::filesystem::path& parent, const std::string& name) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(parent, ec)) {
+    const std::string f = entry.path().filename().string();
+    for (const std::string& prefix : {"." + name + ".tmp-", name + ".tmp-"}) {
+      if (f.rfind(prefix, 0) != 0) continue;
+      const std::string rest = f.substr(prefix.size());
+      const auto dash = rest.find('-');
+      if (dash == std::string::npos || dash == 0) continue;
+      const std::string digits = rest.substr(0, dash);
+      if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) continue;
+      const pid_t pid = static_cast<pid_t>(std::stol(digits));
+      if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+      std::error_code ignored;
+      std::filesystem::remove_all(entry.path(), ignored);
+    }
+  }
+}
 }  // namespace
 
 StagedDirectory::StagedDirectory(const std::filesystem::path& target_in)
@@ -48,6 +73,7 @@ StagedDirectory::StagedDirectory(const std::filesystem::path& target_in)
   std::filesystem::path parent = target.parent_path();
   if (parent.empty()) parent = ".";
   std::filesystem::create_directories(parent);
+  remove_stale_siblings(parent, target.filename().string());
   staging_ = parent / ("." + target.filename().string() + unique_suffix());
   std::filesystem::create_directories(staging_);
 }

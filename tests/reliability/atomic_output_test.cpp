@@ -1,6 +1,7 @@
 // Atomic outputs (src/io/output_dir.h): a failed run leaves the previous result in place, byte
 // for byte, and no temporary folder behind; a successful run replaces the folder as a whole.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <csignal>
 #include <filesystem>
@@ -97,10 +98,20 @@ TEST(ReliabilityAtomic, KilledRunLeavesThePreviousResult) {
                 " & pid=$!; sleep 0.5; kill -KILL $pid; wait $pid; echo $?");
   EXPECT_EQ(r.out, std::to_string(128 + SIGKILL) + "\n") << "the run was expected to be killed, not to finish: " << r.err;
   EXPECT_EQ(snapshot(out), before);
+  // The killed run's staging folder is left behind (nothing can remove it at SIGKILL) ...
   std::vector<std::string> left;
   for (const auto& name : list_dir(parent))
     if (name != "result") left.push_back(name);
-  if (!left.empty()) std::cout << "[ note ] staging folder left by the killed run: " << left[0] << "\n";
+  ASSERT_EQ(left.size(), 1u) << "expected the killed run's staging folder";
+  EXPECT_EQ(left[0].rfind(".result.tmp-", 0), 0u) << left[0];
+  // ... and the next run into the same folder removes it (its process is gone), but not a
+  // staging folder of a live process (here this test's own pid: a concurrent run).
+  const std::string live = parent + "/.result.tmp-" + std::to_string(::getpid()) + "-1";
+  std::filesystem::create_directories(live);
+  r = run_shell(mrac_cmd("simulate " + shell_quote(short_design(in)) + " --out " + shell_quote(out)));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(parent + "/" + left[0])) << left[0];
+  EXPECT_TRUE(std::filesystem::exists(live));
 }
 
 }  // namespace
