@@ -1,9 +1,12 @@
 #include "sim/simulation_outputs.h"
 
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "common/error.h"
 #include "config/json_reader.h"
 
 #include "io/csv.h"
@@ -46,12 +49,57 @@ std::string metrics_to_json(const Design& design, const SimulationResult& r) {
   return out.dump(2) + "\n";
 }
 
+namespace {
+
+// Above this share of the run at a torque limit a joint is reported: the controller's design
+// (and the adaptation law, which assumes the computed torque is applied) no longer holds.
+constexpr double kSaturationWarning = 0.05;
+
+std::string format_fixed(double x, int digits) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(digits) << x;
+  return os.str();
+}
+
+// Before the run: joints whose nominal torque demand exceeds their limit (warned at once).
+std::vector<std::string> demand_warnings(const Design& design, const TorqueDemand& d) {
+  std::vector<std::string> out;
+  const Eigen::VectorXd& limit = design.scenario.torque_limit;
+  for (Eigen::Index j = 0; j < d.max_abs.size(); ++j) {
+    if (limit.size() <= j || limit[j] <= 0 || d.max_abs[j] <= limit[j]) continue;
+    out.push_back("joint " + std::to_string(j + 1) + ": following the reference with the nominal model needs up to " +
+                  format_fixed(d.max_abs[j], 2) + " N m (at t = " + format_fixed(d.max_time[j], 2) + " s; " +
+                  format_fixed(d.hold[j], 2) + " N m to hold the final set-point), beyond its torque limit " +
+                  format_fixed(limit[j], 2) + " N m: the specification cannot be met; expect saturation "
+                  "(raise the limit, or ask for less: a smaller or slower reference)");
+    warn(out.back());
+  }
+  return out;
+}
+
+}  // namespace
+
 SimulationResult simulate_into(const Design& design, const std::filesystem::path& dir) {
   const auto columns = log_columns(design);
+  const TorqueDemand demand = torque_demand(design);
+  std::vector<std::string> warnings = demand_warnings(design, demand);
   CsvWriter log((dir / "log.csv").string(), columns);
-  const SimulationResult result = simulate(design, [&](const std::vector<double>& row) { log.row(row.data(), row.size()); });
+  SimulationResult result = simulate(design, [&](const std::vector<double>& row) { log.row(row.data(), row.size()); });
   log.close();
-  std::ofstream(dir / "metrics.json") << metrics_to_json(design, result);
+  for (std::size_t j = 0; j < result.joints.size(); ++j)
+    if (result.joints[j].saturated_fraction > kSaturationWarning) {
+      warnings.push_back("joint " + std::to_string(j + 1) + " was at its torque limit " +
+                         format_fixed(100 * result.joints[j].saturated_fraction, 0) +
+                         " % of the run (saturated_fraction in metrics.json): the tracking and adaptation figures "
+                         "describe a saturated loop, not the designed one");
+      warn(warnings.back());
+    }
+  result.warnings = warnings;
+  nlohmann::json metrics = nlohmann::json::parse(metrics_to_json(design, result));
+  metrics["torque_demand"] = {{"max_abs", vec(demand.max_abs)}, {"hold", vec(demand.hold)}, {"max_time", vec(demand.max_time)},
+                              {"note", "nominal model (robot.theta, payload, friction) along q_d, before the run [N m, s]"}};
+  metrics["warnings"] = warnings;
+  std::ofstream(dir / "metrics.json") << metrics.dump(2) << "\n";
   std::ofstream(dir / "config.json") << design.effective_json << "\n";
   if (!gnuplot_available()) {
     std::cerr << "mrac: note: gnuplot not found; plots skipped (data in log.csv)\n";

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "common/error.h"
+#include "common/smooth_sign.h"
 #include "control/controller.h"
 #include "robot/robot_model.h"
 #include "sim/reference_signal.h"
@@ -339,6 +340,71 @@ void require_sections(const Design& design) {
   if (design.reference_models.empty()) fail(design.source + ": reference_model", "is required for simulation but missing");
 }
 }  // namespace
+
+TorqueDemand torque_demand(const Design& design) {
+  require_sections(design);
+  const ScenarioSpec& s = design.scenario;
+  const std::unique_ptr<RobotModel> model = model_of(design);
+  const int n = model->dof();
+  // The reference models integrated alone (linear, RK4 at 1 ms or finer), or the table.
+  std::vector<ReferenceModel> refs;
+  std::vector<Eigen::VectorXd> z;
+  if (!s.trajectory)
+    for (int i = 0; i < n; ++i) {
+      refs.push_back(realize(design.reference_models.at(static_cast<std::size_t>(i)),
+                             design.source + ": " + design.reference_model_paths.at(static_cast<std::size_t>(i))));
+      z.push_back(Eigen::VectorXd::Zero(refs.back().order));
+    }
+  const double h = std::min(1e-3, s.output_interval);
+  const auto steps = static_cast<long>(std::ceil(s.duration / h - 1e-9));
+  Eigen::VectorXd q(n), qd(n), qdd(n), r(n), tau(n), theta = design.robot.theta;
+  Eigen::MatrixXd Y(n, model->num_parameters());
+  TorqueDemand d{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
+  auto deriv = [&](const ReferenceModel& rm, const Eigen::VectorXd& x, double input) {
+    Eigen::VectorXd dx(rm.order);
+    for (int k = 0; k + 1 < rm.order; ++k) dx[k] = x[k + 1];
+    dx[rm.order - 1] = input - rm.a.dot(x);
+    return dx;
+  };
+  for (long k = 0; k <= steps; ++k) {
+    const double t = std::min(s.duration, static_cast<double>(k) * h);
+    if (s.trajectory) {
+      evaluate_trajectory(*s.trajectory, t, t, q, qd, qdd);
+    } else {
+      for (int i = 0; i < n; ++i) {
+        const ReferenceModel& rm = refs[static_cast<std::size_t>(i)];
+        const double ri = evaluate_signal(s.reference[static_cast<std::size_t>(i)], t);
+        q[i] = rm.c0.dot(z[static_cast<std::size_t>(i)]);
+        qd[i] = rm.c1.dot(z[static_cast<std::size_t>(i)]);
+        qdd[i] = rm.c2.dot(z[static_cast<std::size_t>(i)]) + rm.c2b * ri;
+      }
+    }
+    if (s.payload_time >= 0 && t >= s.payload_time) theta = design.robot.theta + s.payload_delta_theta;
+    model->regressor(q, qd, qdd, Y);
+    tau = Y * theta;
+    for (int i = 0; i < n; ++i) {
+      tau[i] += design.robot.viscous[i] * qd[i];
+      if (design.robot.coulomb[i] != 0) tau[i] += design.robot.coulomb[i] * smooth_sign(qd[i], design.robot.coulomb_velocity, true);
+      if (std::abs(tau[i]) > d.max_abs[i]) {
+        d.max_abs[i] = std::abs(tau[i]);
+        d.max_time[i] = t;
+      }
+      d.hold[i] = std::abs(tau[i]);
+    }
+    if (s.trajectory || k == steps) continue;
+    for (int i = 0; i < n; ++i) {  // RK4 step of joint i's reference model over [t, t + h]
+      const ReferenceModel& rm = refs[static_cast<std::size_t>(i)];
+      const SignalSpec& sig = s.reference[static_cast<std::size_t>(i)];
+      Eigen::VectorXd& x = z[static_cast<std::size_t>(i)];
+      const double mid = t + 0.5 * h;
+      const double r0 = evaluate_signal(sig, t, mid), r1 = evaluate_signal(sig, mid, mid), r2 = evaluate_signal(sig, t + h, mid);
+      const Eigen::VectorXd k1 = deriv(rm, x, r0), k2 = deriv(rm, x + 0.5 * h * k1, r1);
+      const Eigen::VectorXd k3 = deriv(rm, x + 0.5 * h * k2, r1), k4 = deriv(rm, x + h * k3, r2);
+      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+  }
+  return d;
+}
 
 void validate_simulation(const Design& design) {
   require_sections(design);

@@ -41,6 +41,7 @@ struct SimulationResult {
   double end_time = 0;             // [s] time reached
   long rhs_evaluations = 0;
   std::size_t output_rows = 0;
+  std::vector<std::string> warnings;  // from simulate_into: torque demand beyond a limit, saturation
 };
 
 // Receives one log row at each output time; columns as log_columns().
@@ -53,6 +54,17 @@ std::vector<std::string> log_columns(const Design& design);
 // Runs the design's scenario. Throws InputError on an invalid design; a numerical divergence
 // is reported in the result, not thrown. Re-entrant: all state is local to the call.
 SimulationResult simulate(const Design& design, const LogSink& sink = {});
+
+// What the reference asks of the actuators: the torque the nominal model (robot.theta, plus the
+// payload's change after its time, plus the plant's friction) needs to follow the desired
+// trajectory q_d exactly (the reference model's output, or scenario.trajectory), per joint.
+// Computed before a run, so that a specification the torque limits cannot meet is said up front.
+struct TorqueDemand {
+  Eigen::VectorXd max_abs;     // max over the run of |tau_j| [N m]
+  Eigen::VectorXd hold;        // |tau_j| at the end of the run (holding the final set-point) [N m]
+  Eigen::VectorXd max_time;    // [s] when max_abs is reached
+};
+TorqueDemand torque_demand(const Design& design);
 
 // Builds everything a simulation needs (model, synthesized controller, reference models) and
 // throws the InputError simulate() would, without integrating.

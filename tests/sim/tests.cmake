@@ -8,4 +8,5 @@ target_sources(mrac_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/controllers_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/simulator_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/trajectory_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sim/feasibility_test.cpp
 )
