@@ -107,9 +107,11 @@ RobotSpec read_robot(const Node& node, const std::string& directory) {
       require(j->integer() == 2, j->path(), "must be 2 for model two_link_planar");
     auto phys = r.find("physical");
     auto theta = r.find("theta");
-    require(phys || theta, r.path().empty() ? "robot" : r.path(),
-            "give \"physical\" (masses, lengths, ...) or \"theta\" (5 numbers)");
-    if (phys) {
+    // Neither: an arm whose parameters are to be identified (mrac identify with "initial": "ols");
+    // the stages that need theta (simulate, tune, excite, identify's "design" start) say so.
+    if (!phys && !theta) {
+      // robot.theta stays empty
+    } else if (phys) {
       robot.physical = read_physical(*phys);
       robot.theta = two_link_theta(*robot.physical);
       // Both given (as in an effective design): they must agree.
@@ -121,8 +123,10 @@ RobotSpec read_robot(const Node& node, const std::string& directory) {
     } else {
       robot.theta = theta->vector(5);
     }
-    check_two_link_theta(robot.theta, r.child_path(phys ? "physical" : "theta"));
-    r.record("theta", to_json(robot.theta));
+    if (phys || theta) {
+      check_two_link_theta(robot.theta, r.child_path(phys ? "physical" : "theta"));
+      r.record("theta", to_json(robot.theta));
+    }
   } else {
     fail(r.child_path("model"), "unknown robot model \"" + robot.model +
                                     "\" (known: \"two_link_planar\", or omit it and give \"joints\")");

@@ -64,6 +64,7 @@ std::string model_summary(const std::string& design_path) {
   } else {
     os << "Model " << d.robot.model << ", " << d.robot.joints << " joints, theta =";
     for (Eigen::Index i = 0; i < d.robot.theta.size(); ++i) os << " " << number(d.robot.theta[i]);
+    if (d.robot.theta.size() == 0) os << " (not given: to be identified)";
     os << "\n";
   }
   return os.str();
@@ -73,6 +74,8 @@ void evaluate_model(const std::string& design_path, const std::string& states_cs
   const Design d = load_design(design_path);
   const std::unique_ptr<RobotModel> model = make_robot_model(d.robot);
   const int n = model->dof();
+  if (d.robot.theta.size() != model->num_parameters())
+    fail(design_path + ": robot", "needs \"physical\" or \"theta\" to evaluate the dynamics (none given)");
   const CsvTable states = read_csv(states_csv);
   std::vector<const std::vector<double>*> q, qd, qdd;
   for (int i = 1; i <= n; ++i) {

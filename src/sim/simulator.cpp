@@ -329,6 +329,8 @@ std::vector<std::string> log_columns(const Design& d) {
 
 namespace {
 void require_sections(const Design& design) {
+  if (!design.robot.model.empty() && design.robot.theta.size() == 0)
+    fail(design.source + ": robot", "needs \"physical\" or \"theta\" for simulation (the plant's parameters)");
   if (!design.has_scenario) fail(design.source + ": scenario", "is required for simulation but missing");
   if (design.scenario.trajectory) {
     // Checked at load too; repeated for designs changed in code.

@@ -198,3 +198,29 @@ TEST(DesignDuplicateKeys, RefusedWithTheLineAndColumnOfTheSecond) {
 
 }  // namespace
 }  // namespace mrac
+
+namespace mrac {
+namespace {
+
+// An arm to be identified has no theta yet: identify with an OLS start runs without one; the
+// stages that need the plant's parameters say so.
+TEST(DesignWithoutTheta, IdentifyFromOlsRunsAndSimulateAsksForTheta) {
+  const std::string dir = testing::temp_dir("design_without_theta");
+  testing::write_text(dir + "/id.json", R"({"robot": {"model": "two_link_planar"},
+    "identify": {"log": {"file": ")" + testing::source_path("data/examples/paper_arm_sines.csv") + R"(",
+                         "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}},
+                 "initial": "ols"}})");
+  const Design d = load_design(dir + "/id.json");
+  EXPECT_EQ(d.robot.theta.size(), 0);
+  auto r = testing::run_mrac("identify " + dir + "/id.json --out " + dir + "/out");
+  EXPECT_EQ(r.status, 0) << r.err;
+  testing::write_text(dir + "/sim.json", R"({"robot": {"model": "two_link_planar"},
+    "reference_model": {"num": [25], "den": [1, 10, 25]}, "controller": {"type": "computed_torque"},
+    "scenario": {"duration": 1, "reference": {"type": "step"}}})");
+  r = testing::run_mrac("simulate " + dir + "/sim.json --out " + dir + "/sim");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("robot: needs \"physical\" or \"theta\" for simulation"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace mrac
