@@ -3,6 +3,8 @@
 #include <charconv>
 #include <cmath>
 #include <iostream>
+#include <mutex>
+#include <set>
 
 namespace mrac {
 
@@ -15,11 +17,19 @@ void fail(const std::string& where, const std::string& rule) { throw InputError(
 
 namespace {
 WarningSink g_warning_sink = nullptr;
-}
+std::mutex g_warning_mutex;
+std::set<std::string> g_warned;  // texts already printed by the default sink
+}  // namespace
 
 void warn(const std::string& text) {
-  if (g_warning_sink) g_warning_sink(text);
-  else std::cerr << "mrac: warning: " << text << "\n";
+  if (g_warning_sink) {
+    g_warning_sink(text);
+    return;
+  }
+  // Once per process and text: the tuner parses its design once per candidate and scenario, on
+  // several threads; a design's warning is news the first time only.
+  const std::lock_guard<std::mutex> lock(g_warning_mutex);
+  if (g_warned.insert(text).second) std::cerr << "mrac: warning: " << text << "\n";
 }
 
 void set_warning_sink(WarningSink sink) { g_warning_sink = sink; }

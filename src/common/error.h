@@ -26,7 +26,8 @@ class InputError : public std::runtime_error {
 [[noreturn]] void fail(const std::string& where, const std::string& rule);
 
 // A warning for the user: the input is valid but probably not what was meant. Printed on stderr
-// as "mrac: warning: <text>" by default; tests may install their own sink (nullptr restores).
+// as "mrac: warning: <text>" by default, once per process for a given text (thread-safe); tests
+// may install their own sink (nullptr restores), which receives every call.
 void warn(const std::string& text);
 using WarningSink = void (*)(const std::string& text);
 void set_warning_sink(WarningSink sink);

@@ -49,12 +49,32 @@ Eigen::VectorXd per_joint(ObjectReader& r, const std::string& key, int n, double
 
 // ---- robot -------------------------------------------------------------------------------
 
+// Plausibility: valid numbers that are almost certainly in the wrong unit get a warning naming
+// the field and the likely mistake (SI throughout: rad, m, kg).
+constexpr double kAngleWarning = 2 * 3.141592653589793;   // |angle| beyond one turn: degrees?
+constexpr double kLengthWarning = 10;                     // [m] beyond: millimetres?
+constexpr double kMassWarning = 1000;                     // [kg] beyond: grams?
+constexpr double kQuantizationWarning = 0.1;              // [rad] coarser: bits or counts?
+
+// indexed: v is per joint (or per element of the field), and the message names the element.
+void warn_if_beyond(const Eigen::VectorXd& v, double bound, const std::string& path, const std::string& unit,
+                    const std::string& mistake, bool indexed = true) {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (std::abs(v[i]) > bound) {
+      warn(path + (indexed && v.size() > 1 ? "[" + std::to_string(i) + "]" : "") + " = " + format_number(v[i]) + " " + unit +
+           " is beyond " + format_number(bound) + " " + unit + ": " + mistake);
+      return;
+    }
+}
+
 TwoLinkPhysical read_physical(const Node& node) {
   ObjectReader r(node);
   const Eigen::VectorXd m = r.at("masses").vector(2);
   const Eigen::VectorXd l = r.at("lengths").vector(2);
   require_all(m, r.child_path("masses"), true);
   require_all(l, r.child_path("lengths"), true);
+  warn_if_beyond(m, kMassWarning, r.child_path("masses"), "kg", "grams? (masses are in kg)");
+  warn_if_beyond(l, kLengthWarning, r.child_path("lengths"), "m", "millimetres? (lengths are in m)");
   TwoLinkPhysical p;
   p.m1 = m[0], p.m2 = m[1], p.l1 = l[0], p.l2 = l[1];
   Eigen::VectorXd lc = l / 2, inertia(2);
@@ -135,6 +155,8 @@ RobotSpec read_robot(const Node& node, const std::string& directory) {
     robot.gravity = r.number("gravity", 9.81);
     require(robot.gravity >= 0, r.child_path("gravity"), "must be >= 0 [m/s^2]");
     robot.q1_offset = r.number("q1_offset", 0.0);
+    warn_if_beyond(Eigen::VectorXd::Constant(1, robot.q1_offset), kAngleWarning, r.child_path("q1_offset"), "rad",
+                   "degrees? (angles are in rad: -pi/2 = -1.5708 for hanging down)");
     robot.viscous = Eigen::VectorXd::Zero(robot.joints);
     robot.coulomb = Eigen::VectorXd::Zero(robot.joints);
   }
@@ -539,6 +561,15 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
   } else {
     fail(r.child_path("reference"), "is required but missing (or give \"trajectory\")");
   }
+  const bool per_joint_reference = r.has("reference") && r.at("reference").json().is_array();
+  for (std::size_t j = 0; j < (per_joint_reference ? s.reference.size() : std::min<std::size_t>(1, s.reference.size())); ++j) {
+    const SignalSpec& sig = s.reference[j];
+    Eigen::VectorXd levels(2 + sig.values.size() + sig.amplitudes.size());
+    levels << sig.amplitude, sig.offset, Eigen::Map<const Eigen::VectorXd>(sig.values.data(), static_cast<Eigen::Index>(sig.values.size())),
+        Eigen::Map<const Eigen::VectorXd>(sig.amplitudes.data(), static_cast<Eigen::Index>(sig.amplitudes.size()));
+    warn_if_beyond(levels, kAngleWarning, r.child_path("reference") + (per_joint_reference ? "[" + std::to_string(j) + "]" : ""),
+                   "rad", "degrees? (reference angles are in rad)", false);
+  }
   // A step after the end of the run never acts: almost certainly a wrong time or duration.
   for (std::size_t j = 0; j < s.reference.size(); ++j) {
     const SignalSpec& sig = s.reference[j];
@@ -558,7 +589,10 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
   s.qdot0 = s.trajectory ? Eigen::VectorXd(s.trajectory->qdot.row(0).transpose()) : Eigen::VectorXd::Zero(n);
   if (auto init = r.find("initial_state")) {
     ObjectReader ir(*init);
-    if (auto q = ir.find("q")) s.q0 = q->vector(n);
+    if (auto q = ir.find("q")) {
+      s.q0 = q->vector(n);
+      warn_if_beyond(s.q0, kAngleWarning, q->path(), "rad", "degrees? (angles are in rad)");
+    }
     if (auto qd = ir.find("qdot")) s.qdot0 = qd->vector(n);
     ir.finish();
   }
@@ -597,6 +631,8 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
             "gives more than 1e7 controller samples over the duration (got " + format_number(s.sampling_period) + " s)");
   }
   s.quantization = per_joint(r, "quantization", n, 0.0);
+  warn_if_beyond(s.quantization, kQuantizationWarning, r.child_path("quantization"), "rad",
+                 "bits or encoder counts? (the resolution in rad, e.g. 2 pi / 2^bits)");
   if (robot.chain && !r.has("torque_limit")) {
     // A chain's effort limits (URDF <limit effort>) bound the plant's torques by default.
     s.torque_limit = Eigen::VectorXd::Zero(n);

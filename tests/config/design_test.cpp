@@ -224,3 +224,48 @@ TEST(DesignWithoutTheta, IdentifyFromOlsRunsAndSimulateAsksForTheta) {
 
 }  // namespace
 }  // namespace mrac
+
+namespace mrac {
+namespace {
+
+std::vector<std::string>* g_captured = nullptr;
+void capture(const std::string& text) { g_captured->push_back(text); }
+
+std::vector<std::string> warnings_of(const std::string& text) {
+  std::vector<std::string> out;
+  g_captured = &out;
+  set_warning_sink(&capture);
+  try {
+    parse_design(text, "w.json");
+  } catch (...) {
+    set_warning_sink(nullptr);
+    throw;
+  }
+  set_warning_sink(nullptr);
+  return out;
+}
+
+// Valid numbers in the wrong unit: a warning names the field and the likely mistake.
+TEST(DesignPlausibility, WrongUnitsAreWarnedWithTheFieldAndTheLikelyMistake) {
+  const std::string arm = R"("robot": {"model": "two_link_planar", "physical": {"masses": [4, 2.5], "lengths": [0.6, 0.45]})";
+  auto w = warnings_of(R"({"robot": {"model": "two_link_planar", "physical": {"masses": [4, 2.5], "lengths": [0.6, 0.45]},
+                          "q1_offset": -90}})");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("robot.q1_offset = -90 rad is beyond 6.28"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("degrees?"), std::string::npos) << w[0];
+  w = warnings_of(R"({"robot": {"model": "two_link_planar", "physical": {"masses": [4, 2.5], "lengths": [600, 450]}}})");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("robot.physical.lengths[0] = 600 m"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("millimetres?"), std::string::npos) << w[0];
+  w = warnings_of("{" + arm + R"(}, "reference_model": {"num": [25], "den": [1, 10, 25]},
+      "controller": {"type": "computed_torque"},
+      "scenario": {"duration": 1, "reference": {"type": "step", "amplitude": 30}, "quantization": 13}})");
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NE(w[0].find("scenario.reference = 30 rad"), std::string::npos) << w[0];
+  EXPECT_NE(w[1].find("scenario.quantization[0] = 13 rad is beyond 0.1 rad: bits or encoder counts?"), std::string::npos) << w[1];
+  // SI values give none.
+  EXPECT_TRUE(warnings_of("{" + arm + R"(, "q1_offset": -1.5707963267948966}})").empty());
+}
+
+}  // namespace
+}  // namespace mrac
