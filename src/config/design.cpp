@@ -561,20 +561,17 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
   } else {
     fail(r.child_path("reference"), "is required but missing (or give \"trajectory\")");
   }
+  // Each distinct signal once (one object for all joints: once): levels that look like degrees
+  // are warned; a step after the end of the run never acts, almost certainly a wrong time.
   const bool per_joint_reference = r.has("reference") && r.at("reference").json().is_array();
-  for (std::size_t j = 0; j < (per_joint_reference ? s.reference.size() : std::min<std::size_t>(1, s.reference.size())); ++j) {
+  const std::size_t distinct = per_joint_reference ? s.reference.size() : std::min<std::size_t>(1, s.reference.size());
+  for (std::size_t j = 0; j < distinct; ++j) {
     const SignalSpec& sig = s.reference[j];
+    const std::string at = r.child_path("reference") + (per_joint_reference ? "[" + std::to_string(j) + "]" : "");
     Eigen::VectorXd levels(2 + sig.values.size() + sig.amplitudes.size());
     levels << sig.amplitude, sig.offset, Eigen::Map<const Eigen::VectorXd>(sig.values.data(), static_cast<Eigen::Index>(sig.values.size())),
         Eigen::Map<const Eigen::VectorXd>(sig.amplitudes.data(), static_cast<Eigen::Index>(sig.amplitudes.size()));
-    warn_if_beyond(levels, kAngleWarning, r.child_path("reference") + (per_joint_reference ? "[" + std::to_string(j) + "]" : ""),
-                   "rad", "degrees? (reference angles are in rad)", false);
-  }
-  // A step after the end of the run never acts: almost certainly a wrong time or duration.
-  for (std::size_t j = 0; j < s.reference.size(); ++j) {
-    const SignalSpec& sig = s.reference[j];
-    const std::string at = r.child_path("reference") + (s.reference.size() > 1 && r.at("reference").json().is_array()
-                                                            ? "[" + std::to_string(j) + "]" : "");
+    warn_if_beyond(levels, kAngleWarning, at, "rad", "degrees? (reference angles are in rad)", false);
     if (sig.kind == SignalKind::step)
       require(sig.time < s.duration, at + ".time",
               "must be before the end of the run (scenario.duration " + format_number(s.duration) + " s; got " +

@@ -10,7 +10,6 @@
 #include <cstdlib>
 
 #include "common/error.h"
-#include "common/smooth_sign.h"
 #include "config/design.h"
 #include "identify/log_data.h"
 #include "robot/robot_model.h"
@@ -30,6 +29,18 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Bisections of the common amplitude factor that makes a candidate torque-feasible: 2^-10, a
 // tenth of a per cent of amplitude, is far below what changes the criterion's ranking.
 constexpr int kAmplitudeBisections = 10;
+
+// The largest alpha in [0, 1] with ok(alpha), by bisection, for an ok that holds at 0 (at rest
+// at q0: checked at construction) and not at 1. Feasible: the lower end is returned.
+template <typename F>
+double largest_feasible_amplitude(F&& ok, int bisections) {
+  double lo = 0, hi = 1;
+  for (int k = 0; k < bisections; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (ok(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
 
 std::unique_ptr<RobotModel> model_of(const Design& d) {
   try {
@@ -211,8 +222,6 @@ CandidateValue ExcitationProblem::evaluate_coefficients(const Eigen::MatrixXd& C
     ws.Qd_.col(j) *= s;
     ws.Qdd_.col(j) *= s;
   }
-  const Eigen::VectorXd& vis = design_.robot.viscous;
-  const Eigen::VectorXd& cou = design_.robot.coulomb;
   auto run_chunk = [&](ExcitationWorkspace::Chunk& c) {
     c.tau_max.setZero();
     for (Eigen::Index i = c.begin; i < c.end; ++i) {
@@ -228,10 +237,7 @@ CandidateValue ExcitationProblem::evaluate_coefficients(const Eigen::MatrixXd& C
       if (torque_limited_) {
         c.tau.noalias() = c.Y * theta_;
         for (int j = 0; j < n_; ++j) {
-          double t = c.tau[j];
-          if (vis.size() == n_) t += vis[j] * c.qd[j];
-          if (cou.size() == n_ && cou[j] != 0) t += cou[j] * smooth_sign(c.qd[j], design_.robot.coulomb_velocity, true);
-          c.tau_max[j] = std::max(c.tau_max[j], std::abs(t));
+          c.tau_max[j] = std::max(c.tau_max[j], std::abs(c.tau[j] + plant_friction(design_.robot, j, c.qd[j])));
         }
       }
     }
@@ -332,7 +338,6 @@ void ExcitationProblem::for_chunks(ExcitationWorkspace& ws, F&& run_chunk) const
 }
 
 double ExcitationProblem::torque_ratio(ExcitationWorkspace& ws, double alpha) const {
-  const RobotSpec& r = design_.robot;
   for_chunks(ws, [&](ExcitationWorkspace::Chunk& c) {
     c.tau_max.setZero();
     for (Eigen::Index i = c.begin; i < c.end; ++i) {
@@ -342,9 +347,7 @@ double ExcitationProblem::torque_ratio(ExcitationWorkspace& ws, double alpha) co
       c.model->regressor(c.q, c.qd, c.qdd, c.Y);
       c.tau.noalias() = c.Y * theta_;
       for (int j = 0; j < n_; ++j) {
-        double t = c.tau[j];
-        if (r.viscous.size() == n_) t += r.viscous[j] * c.qd[j];
-        if (r.coulomb.size() == n_ && r.coulomb[j] != 0) t += r.coulomb[j] * smooth_sign(c.qd[j], r.coulomb_velocity, true);
+        const double t = c.tau[j] + plant_friction(design_.robot, j, c.qd[j]);
         c.tau_max[j] = std::max(c.tau_max[j], std::abs(t) / spec_.limits.torque[j]);
       }
     }
@@ -355,29 +358,20 @@ double ExcitationProblem::torque_ratio(ExcitationWorkspace& ws, double alpha) co
 }
 
 double ExcitationProblem::torque_feasible_amplitude(ExcitationWorkspace& ws) const {
-  double lo = 0, hi = 1;  // alpha = 0 (rest at q0) is feasible: checked at construction
-  for (int k = 0; k < kAmplitudeBisections; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (torque_ratio(ws, mid) <= 1 ? lo : hi) = mid;
-  }
-  return lo;
+  return largest_feasible_amplitude([&](double alpha) { return torque_ratio(ws, alpha) <= 1; }, kAmplitudeBisections);
 }
 
 Eigen::MatrixXd ExcitationProblem::torque(const SampledTrajectory& s) const {
   const Eigen::Index N = s.t.size();
   Eigen::MatrixXd tau(N, n_), Y(n_, model_->num_parameters());
   Eigen::VectorXd q(n_), qd(n_), qdd(n_);
-  const RobotSpec& r = design_.robot;
   for (Eigen::Index i = 0; i < N; ++i) {
     q = s.q.row(i).transpose();
     qd = s.qd.row(i).transpose();
     qdd = s.qdd.row(i).transpose();
     model_->regressor(q, qd, qdd, Y);
     tau.row(i) = (Y * theta_).transpose();
-    for (int j = 0; j < n_; ++j) {
-      if (r.viscous.size() == n_) tau(i, j) += r.viscous[j] * qd[j];
-      if (r.coulomb.size() == n_ && r.coulomb[j] != 0) tau(i, j) += r.coulomb[j] * smooth_sign(qd[j], r.coulomb_velocity, true);
-    }
+    for (int j = 0; j < n_; ++j) tau(i, j) += plant_friction(design_.robot, j, qd[j]);
   }
   return tau;
 }
@@ -409,12 +403,7 @@ Eigen::MatrixXd ExcitationProblem::finalize(const Eigen::MatrixXd& coefficients,
     return true;
   };
   if (!torque_limited_ || torque_ok(1)) return C;
-  double lo = 0, hi = 1;  // alpha = 0 (rest at q0) is feasible: checked at construction
-  for (int k = 0; k < 30; ++k) {  // 1e-9 relative in amplitude
-    const double mid = 0.5 * (lo + hi);
-    (torque_ok(mid) ? lo : hi) = mid;
-  }
-  return lo * C;
+  return largest_feasible_amplitude(torque_ok, 30) * C;  // 1e-9 relative in amplitude
 }
 
 Information ExcitationProblem::information(const SampledTrajectory& s, double samples) const {

@@ -67,6 +67,8 @@ class ExcitationProblem {
   const identify::FrictionModel& friction() const { return identify_.friction; }
   const FourierSeries& series() const { return series_; }
   const ExciteSpec& spec() const { return spec_; }
+  const Design& design() const { return design_; }
+  const identify::IdentifySpec& identify_spec() const { return identify_; }
   const Eigen::VectorXd& grid() const { return grid_; }
 
   // Coefficients (2N x n) of z, before scaling.

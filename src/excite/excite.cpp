@@ -103,9 +103,15 @@ void evaluate_logs(const Design& design, const identify::IdentifySpec& identify,
 
 ExcitationResult design_excitation(const Design& design, const ExciteSpec& spec, const identify::IdentifySpec& identify,
                                    const ExciteProgress& progress) {
+  return design_excitation(ExcitationProblem(design, spec, identify), progress);
+}
+
+ExcitationResult design_excitation(const ExcitationProblem& problem, const ExciteProgress& progress) {
+  const Design& design = problem.design();
+  const ExciteSpec& spec = problem.spec();
+  const identify::IdentifySpec& identify = problem.identify_spec();
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  ExcitationProblem problem(design, spec, identify);
   ExcitationWorkspace ws(problem);
   ExcitationResult result;
   if (spec.limits.torque_source == "none")

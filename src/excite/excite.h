@@ -47,5 +47,7 @@ using ExciteProgress = std::function<void(const std::string& stage, int evaluati
 // Throws InputError for designs that cannot be excited as asked (excitation_problem.h).
 ExcitationResult design_excitation(const Design& design, const ExciteSpec& spec, const identify::IdentifySpec& identify,
                                    const ExciteProgress& progress = {});
+// The same on a problem already built (the command builds one for its outputs' names).
+ExcitationResult design_excitation(const ExcitationProblem& problem, const ExciteProgress& progress = {});
 
 }  // namespace mrac::excite

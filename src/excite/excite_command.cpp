@@ -226,7 +226,7 @@ int run_excite_command(const std::string& design_path, const std::string& out_di
     std::cerr << "mrac excite: " << stage << " " << evaluation << ": best objective " << fmt(best, 6) << " ("
               << fmt(seconds, 3) << " s)\n";
   };
-  const ExcitationResult result = excite::design_excitation(design, spec, id, progress);
+  const ExcitationResult result = excite::design_excitation(problem, progress);
   if (design.identify_json.empty())
     std::cerr << "mrac excite: note: no identify section: exciting robot.theta only (no friction, armature or offset)\n";
   StagedDirectory out(out_dir);

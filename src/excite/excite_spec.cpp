@@ -21,7 +21,7 @@ using config::positive;
 using config::require;
 
 // Counts that keep the work of one run bounded (a fuzzed design cannot ask for gigabytes).
-constexpr int kMaxHarmonics = 50;
+constexpr int kMaxHarmonics = 50;  // 8 x 50 = 400 points per period: below the default grid
 constexpr int kMaxGridPoints = 100000;
 constexpr double kMaxTrajectoryRows = 1e7;
 // Default budgets: about a minute for a 7-joint arm with 10 harmonics on two cores (docs/excitation.md).
@@ -148,9 +148,7 @@ ExciteSpec read_spec(const Node& node, const Design& design) {
     require(s.grid_points >= 8 * s.harmonics && s.grid_points <= kMaxGridPoints, g->path(),
             "must be from 8 x harmonics (" + std::to_string(8 * s.harmonics) + ", eight points per period of the "
             "highest harmonic) to " + std::to_string(kMaxGridPoints) + " (got " + std::to_string(s.grid_points) + ")");
-  } else {
-    require(s.grid_points >= 8 * s.harmonics, r.child_path("grid_points"), "the default 2000 is below 8 x harmonics; set it");
-  }
+  }  // the default 2000 is at least 8 x kMaxHarmonics
   s.sample_rate = r.has("sample_rate") ? positive(r.at("sample_rate")) : r.number("sample_rate", 1000.0);
   require(s.sample_rate * s.period * s.periods <= kMaxTrajectoryRows, r.child_path("sample_rate"),
           "sample_rate x period x periods must be <= 1e7 trajectory rows");

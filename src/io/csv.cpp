@@ -62,10 +62,15 @@ bool has_decimal_comma(const std::string& line) {
 }
 
 // A header of one field that holds ';' or tabs: the file uses another separator.
-void refuse_other_separator(const std::string& header, const std::string& next_line, const std::string& at) {
+// rest: the stream after the header; its first data line tells decimal commas (read only when
+// the file is refused anyway).
+void refuse_other_separator(const std::string& header, std::istream& rest, const std::string& at) {
   const bool semicolon = header.find(';') != std::string::npos, tab = header.find('\t') != std::string::npos;
   if (!semicolon && !tab) return;
   const std::string name = semicolon ? "';' (semicolon)" : "tab";
+  std::string next_line;
+  while (std::getline(rest, next_line) && trim(next_line).empty()) {
+  }
   const bool commas = has_decimal_comma(next_line);
   fail(at, "the header is one field separated by " + name + std::string(commas ? ", and the data use decimal commas" : "") +
                ": this reader expects comma-separated values with a decimal point (export as CSV with ',' between "
@@ -86,13 +91,7 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source) {
   }
   if (trim(line).empty()) fail(source, "empty file: expected a header line and data rows");
   table.header = split(line);
-  if (table.header.size() == 1) {
-    std::string next;
-    std::istringstream peek(text.substr(std::min(text.size(), static_cast<std::size_t>(in.tellg()))));
-    while (std::getline(peek, next) && trim(next).empty()) {
-    }
-    refuse_other_separator(line, next, where(source, line_number, 1));
-  }
+  if (table.header.size() == 1) refuse_other_separator(line, in, where(source, line_number, 1));
   for (std::size_t j = 0; j < table.header.size(); ++j) {
     if (table.header[j].empty()) fail(where(source, line_number, j + 1), "empty column name in header");
     for (std::size_t k = 0; k < j; ++k)

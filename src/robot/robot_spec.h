@@ -8,6 +8,8 @@
 #include <optional>
 #include <string>
 
+#include "common/smooth_sign.h"
+
 namespace mrac {
 
 class SerialChain;
@@ -39,5 +41,13 @@ struct RobotSpec {
   std::shared_ptr<const SerialChain> chain;
   std::shared_ptr<const BaseParameters> chain_base;
 };
+
+// The plant's friction torque at joint j [N m]: viscous qdot + Coulomb tanh(qdot / v0), the model
+// the simulator's plant, its torque demand and mrac excite's torque prediction share.
+inline double plant_friction(const RobotSpec& r, int j, double qdot) {
+  double f = r.viscous[j] * qdot;
+  if (r.coulomb[j] != 0) f += r.coulomb[j] * smooth_sign(qdot, r.coulomb_velocity, true);
+  return f;
+}
 
 }  // namespace mrac

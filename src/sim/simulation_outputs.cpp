@@ -18,7 +18,8 @@ namespace {
 nlohmann::json vec(const Eigen::VectorXd& v) { return config::to_json(v); }
 }  // namespace
 
-std::string metrics_to_json(const Design& design, const SimulationResult& r) {
+namespace {
+nlohmann::json metrics_json(const Design& design, const SimulationResult& r) {
   nlohmann::json joints = nlohmann::json::array();
   for (const auto& j : r.joints)
     joints.push_back({{"max_abs_error", j.max_abs_error},
@@ -46,8 +47,12 @@ std::string metrics_to_json(const Design& design, const SimulationResult& r) {
     out["divergence_reason"] = r.divergence_reason;
     out["diverged_state"] = vec(r.diverged_state);
   }
-  return out.dump(2) + "\n";
+  out["warnings"] = r.warnings;
+  return out;
 }
+}  // namespace
+
+std::string metrics_to_json(const Design& design, const SimulationResult& r) { return metrics_json(design, r).dump(2) + "\n"; }
 
 namespace {
 
@@ -95,10 +100,9 @@ SimulationResult simulate_into(const Design& design, const std::filesystem::path
       warn(warnings.back());
     }
   result.warnings = warnings;
-  nlohmann::json metrics = nlohmann::json::parse(metrics_to_json(design, result));
+  nlohmann::json metrics = metrics_json(design, result);
   metrics["torque_demand"] = {{"max_abs", vec(demand.max_abs)}, {"hold", vec(demand.hold)}, {"max_time", vec(demand.max_time)},
                               {"note", "nominal model (robot.theta, payload, friction) along q_d, before the run [N m, s]"}};
-  metrics["warnings"] = warnings;
   std::ofstream(dir / "metrics.json") << metrics.dump(2) << "\n";
   std::ofstream(dir / "config.json") << design.effective_json << "\n";
   if (!gnuplot_available()) {

@@ -1,7 +1,5 @@
 #include "sim/simulator.h"
 
-#include "common/smooth_sign.h"
-
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <boost/numeric/odeint.hpp>
@@ -9,7 +7,6 @@
 #include <random>
 
 #include "common/error.h"
-#include "common/smooth_sign.h"
 #include "control/controller.h"
 #include "robot/robot_model.h"
 #include "sim/reference_signal.h"
@@ -87,7 +84,6 @@ class ClosedLoop {
       v->setZero(n_);
     D_.setZero(n_, n_);
     C_.setZero(n_, n_);
-    has_coulomb_ = (d.robot.coulomb.array() != 0.0).any();
     theta_plant_ = d.robot.theta;
     scratch_.assign(static_cast<std::size_t>(controller_->num_states()) + 1, 0.0);
     rng_.seed(s_.seed);
@@ -154,8 +150,7 @@ class ClosedLoop {
     rhs_.noalias() = u_applied_ - C_ * qdot_;
     rhs_ -= g_;
     for (int i = 0; i < n_; ++i) {
-      rhs_[i] -= d_.robot.viscous[i] * qdot_[i];
-      if (has_coulomb_) rhs_[i] -= d_.robot.coulomb[i] * smooth_sign(qdot_[i], d_.robot.coulomb_velocity, true);
+      rhs_[i] -= plant_friction(d_.robot, i, qdot_[i]);
     }
     llt_.compute(D_);  // D is symmetric positive definite (checked on theta at load)
     vel_ = llt_.solve(rhs_);
@@ -236,7 +231,6 @@ class ClosedLoop {
   Eigen::VectorXd u_, u_applied_, u_held_, y_held_, q_, qdot_, rhs_, g_, vel_, theta_plant_;
   Eigen::MatrixXd D_, C_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
-  bool has_coulomb_ = false;
   std::vector<double> scratch_;
   std::mt19937_64 rng_;
   double segment_mid_ = 0;
@@ -359,7 +353,7 @@ TorqueDemand torque_demand(const Design& design) {
     }
   const double h = std::min(1e-3, s.output_interval);
   const auto steps = static_cast<long>(std::ceil(s.duration / h - 1e-9));
-  Eigen::VectorXd q(n), qd(n), qdd(n), r(n), tau(n), theta = design.robot.theta;
+  Eigen::VectorXd q(n), qd(n), qdd(n), tau(n), theta = design.robot.theta;
   Eigen::MatrixXd Y(n, model->num_parameters());
   TorqueDemand d{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
   auto deriv = [&](const ReferenceModel& rm, const Eigen::VectorXd& x, double input) {
@@ -385,8 +379,7 @@ TorqueDemand torque_demand(const Design& design) {
     model->regressor(q, qd, qdd, Y);
     tau = Y * theta;
     for (int i = 0; i < n; ++i) {
-      tau[i] += design.robot.viscous[i] * qd[i];
-      if (design.robot.coulomb[i] != 0) tau[i] += design.robot.coulomb[i] * smooth_sign(qd[i], design.robot.coulomb_velocity, true);
+      tau[i] += plant_friction(design.robot, i, qd[i]);
       if (std::abs(tau[i]) > d.max_abs[i]) {
         d.max_abs[i] = std::abs(tau[i]);
         d.max_time[i] = t;
