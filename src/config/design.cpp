@@ -11,6 +11,7 @@
 #include "config/json_reader.h"
 #include "io/csv.h"
 #include "robot/chain_model.h"
+#include "robot/inertia_check.h"
 #include "robot/robot_model.h"
 
 namespace mrac {
@@ -235,7 +236,87 @@ IdentifiedEstimate read_identified(const Node& file, const std::string& director
   return e;
 }
 
-ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int p, const std::string& directory) {
+// Bounds scaled about theta by [s0, s1], about each parameter's own sign: a chain's base
+// parameters can be negative, and [0.5, 1.5] then means theta +- 50 % for every one of them.
+void scaled_bounds(const Eigen::VectorXd& theta, const Eigen::Vector2d& scale, ProjectionSpec& spec) {
+  spec.lower = (theta.array() >= 0).select(scale[0] * theta, scale[1] * theta);
+  spec.upper = (theta.array() >= 0).select(scale[1] * theta, scale[0] * theta);
+}
+
+// The boundary layer by default: a tenth of each parameter's half-width of the bounds, so that it
+// scales with the parameter (a fixed 0.1 in every unit let a small theta change sign; a chain's
+// base parameters span orders of magnitude). docs/theory.md, "Physical estimates".
+Eigen::VectorXd default_delta(const ProjectionSpec& spec) {
+  const double size = std::max({1.0, spec.lower.cwiseAbs().maxCoeff(), spec.upper.cwiseAbs().maxCoeff()});
+  return (0.05 * (spec.upper - spec.lower)).cwiseMax(1e-6 * size);
+}
+
+// A counterexample to "D(q, theta_hat) is positive definite wherever the projection lets
+// theta_hat go": the box [lower - delta, upper + delta] searched at sampled configurations.
+std::optional<IndefiniteInertia> indefinite_in_reach(const RobotSpec& robot, const ProjectionSpec& spec) {
+  const auto model = make_robot_model(robot);
+  Eigen::VectorXd q_min = Eigen::VectorXd::Constant(robot.joints, -INFINITY), q_max = -q_min;
+  if (robot.chain)
+    for (int i = 0; i < robot.joints; ++i) {
+      q_min[i] = robot.chain->description().joints[static_cast<std::size_t>(i)].position_min;
+      q_max[i] = robot.chain->description().joints[static_cast<std::size_t>(i)].position_max;
+    }
+  return find_indefinite_inertia(*model, spec.lower - spec.delta, spec.upper + spec.delta, q_min, q_max);
+}
+
+std::string format_vector(const Eigen::VectorXd& v) {
+  std::string out = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + format_number(v[i]);
+  return out + "]";
+}
+
+// The default bounds of a chain: theta * [0.5, 1.5], narrowed until no estimate they let the
+// projection reach makes D(q) indefinite (checked, not proven: find_indefinite_inertia).
+Eigen::Vector2d physical_default_scale(const RobotSpec& robot, ProjectionSpec& spec) {
+  double half_width = 0.5;
+  for (int attempt = 0; attempt < 12; ++attempt, half_width *= 0.7) {
+    scaled_bounds(robot.theta, Eigen::Vector2d(1 - half_width, 1 + half_width), spec);
+    spec.delta = default_delta(spec);
+    if (!indefinite_in_reach(robot, spec)) break;
+  }
+  return {1 - half_width, 1 + half_width};
+}
+
+// The two-link arm's second projection (det M >= inertia_det_min): on by default for the MRAC.
+void read_inertia_projection(ObjectReader& r, const RobotSpec& robot, bool available, ProjectionSpec& spec) {
+  if (!available) {
+    auto on = r.find("positive_definite_inertia");
+    require((!on || !on->boolean()) && !r.has("inertia_det_min"), r.child_path("positive_definite_inertia"),
+            "true is available for the MRAC of the two-link arm only (a chain's bounds are checked instead)");
+    return;
+  }
+  auto on = r.find("positive_definite_inertia");
+  spec.positive_definite_inertia = on ? on->boolean() : true;
+  if (!on) r.record("positive_definite_inertia", true);
+  if (!spec.positive_definite_inertia) {
+    require(!r.has("inertia_det_min"), r.child_path("inertia_det_min"), "needs positive_definite_inertia true");
+    return;
+  }
+  const Eigen::VectorXd nominal = robot.theta.size() == 5 ? robot.theta : Eigen::VectorXd(0.5 * (spec.lower + spec.upper));
+  const double det = nominal[0] * nominal[1] - nominal[2] * nominal[2];
+  require(nominal[1] > 0 && det > 0, r.path(),
+          std::string("the ") + (robot.theta.size() == 5 ? "robot's theta" : "centre of the bounds") +
+              " has no positive definite inertia (theta1 theta2 - theta3^2 = " + format_number(det) +
+              ", theta2 = " + format_number(nominal[1]) + ")");
+  if (auto m = r.find("inertia_det_min")) {
+    spec.inertia_det_min = positive(*m);
+    require(spec.inertia_det_min < det, m->path(),
+            "must be below the nominal theta1 theta2 - theta3^2 = " + format_number(det) + " [kg^2 m^4]");
+  } else {
+    spec.inertia_det_min = 0.1 * det;
+    r.record("inertia_det_min", spec.inertia_det_min);
+  }
+  spec.inertia_det_start = std::min(2 * spec.inertia_det_min, 0.5 * (spec.inertia_det_min + det));
+}
+
+// inertia_projection: the controller may use positive_definite_inertia (the two-link MRAC).
+ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int p, const std::string& directory,
+                               bool inertia_projection = false) {
   ProjectionSpec spec;
   const std::string path = parent.child_path("projection");
   auto node = parent.find("projection");
@@ -244,6 +325,7 @@ ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int
   const Json empty = Json::object();
   ObjectReader r(node ? *node : Node(empty, path));
   const bool explicit_bounds = r.has("lower") || r.has("upper");
+  bool default_bounds = false;
   if (auto id = r.find("identified")) {
     // theta_hat +- k std from `mrac identify` (the correlated std unless "std": "white").
     require(!explicit_bounds && !r.has("bounds_scale"), id->path(),
@@ -260,32 +342,46 @@ ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int
   } else {
     require(robot.theta.size() == p, r.child_path("bounds_scale"),
             "needs the robot's theta; give \"lower\" and \"upper\" instead");
-    Eigen::VectorXd scale = Eigen::Vector2d(0.5, 1.5);
+    Eigen::Vector2d scale(0.5, 1.5);
     if (auto s = r.find("bounds_scale")) scale = s->vector(2);
-    else r.record("bounds_scale", to_json(scale));
-    // Scaled about each parameter's own sign: a chain's base parameters can be negative, and
-    // [0.5, 1.5] then means theta +- 50 % for every one of them.
-    spec.lower = (robot.theta.array() >= 0).select(scale[0] * robot.theta, scale[1] * robot.theta);
-    spec.upper = (robot.theta.array() >= 0).select(scale[1] * robot.theta, scale[0] * robot.theta);
+    else default_bounds = true;
+    scaled_bounds(robot.theta, scale, spec);
   }
   for (Eigen::Index i = 0; i < p; ++i)
     require(spec.lower[i] <= spec.upper[i], path,
             "lower bound must not exceed upper bound for parameter " + std::to_string(i + 1) + " (" +
                 format_number(spec.lower[i]) + " > " + format_number(spec.upper[i]) + ")");
-  if (robot.chain && !r.has("delta")) {
-    // A chain's base parameters span orders of magnitude (kg m^2 of a wrist, kg m of a shoulder):
-    // a boundary layer of 0.1 in every unit would let small ones leave the physical set. A tenth
-    // of each parameter's half-width of the bounds instead (docs/theory.md).
-    const double floor = 1e-6 * std::max(1.0, robot.theta.cwiseAbs().maxCoeff());
-    spec.delta = (0.05 * (spec.upper - spec.lower)).cwiseMax(floor);
-    r.record("delta", to_json(spec.delta));
+  if (auto d = r.find("delta")) {
+    spec.delta = d->vector_or_scalar(p);
+    require_all(spec.delta, d->path(), true);
   } else {
-    spec.delta = per_joint(r, "delta", p, 0.1, true);
+    spec.delta = default_delta(spec);
   }
+  read_inertia_projection(r, robot, inertia_projection && robot.model == "two_link_planar", spec);
+  if (default_bounds && robot.chain && !r.has("delta")) {
+    const Eigen::Vector2d scale = physical_default_scale(robot, spec);
+    r.record("bounds_scale", to_json(scale));
+  } else if (default_bounds) {
+    r.record("bounds_scale", to_json(Eigen::Vector2d(0.5, 1.5)));
+  }
+  if (!r.has("delta")) r.record("delta", to_json(spec.delta));
   if (node) r.finish();
+  if (!spec.positive_definite_inertia && robot.model != "")
+    if (const auto bad = indefinite_in_reach(robot, spec))
+      warn(path + ": the bounds widened by delta let theta_hat reach " + format_vector(bad->theta) +
+           ", where D(q) is not positive definite (smallest eigenvalue " + format_number(bad->min_eigenvalue) +
+           " at q = " + format_vector(bad->q) + " rad): the torque law would use a non-physical inertia; "
+           "narrow the bounds or delta" +
+           (robot.model == "two_link_planar" ? std::string(", or set positive_definite_inertia true") : std::string()));
   // The effective design states the bounds that were used, whichever way they were given.
-  if (node && node->twin())
-    *node->twin() = Json{{"lower", to_json(spec.lower)}, {"upper", to_json(spec.upper)}, {"delta", to_json(spec.delta)}};
+  if (node && node->twin()) {
+    Json effective{{"lower", to_json(spec.lower)}, {"upper", to_json(spec.upper)}, {"delta", to_json(spec.delta)}};
+    if (inertia_projection && robot.model == "two_link_planar") {
+      effective["positive_definite_inertia"] = spec.positive_definite_inertia;
+      if (spec.positive_definite_inertia) effective["inertia_det_min"] = spec.inertia_det_min;
+    }
+    *node->twin() = effective;
+  }
   return spec;
 }
 
@@ -378,11 +474,17 @@ ControllerSpec read_controller(const Node& node, const RobotSpec& robot, const s
       require(law == "descent" || law == "as_printed", c.child_path("adaptation_law"),
               "must be \"descent\" (Proj(-Gamma zeta e_v)) or \"as_printed\" (Proj(+Gamma zeta e_v), eq. 37)");
       m.adaptation_sign = law == "descent" ? 1.0 : -1.0;
-      m.projection = read_projection(c, robot, p, directory);
+      m.projection = read_projection(c, robot, p, directory, true);
       freeze_zero_parameters(c, robot, m.projection, m.gamma);
       read_friction_compensation(c, n, directory, m);
+      const std::string sat = c.string("saturation_adaptation", "computed");
+      if (sat == "stop") m.saturation = SaturationAdaptation::stop;
+      else if (sat == "applied") m.saturation = SaturationAdaptation::applied;
+      else require(sat == "computed", c.child_path("saturation_adaptation"),
+                   "must be \"computed\" (the paper's law), \"stop\" (no adaptation while a joint is at its torque "
+                   "limit) or \"applied\" (adapt on the applied torque; docs/theory.md)");
     } else {
-      c.allow({"gamma", "projection", "adaptation_law"});
+      c.allow({"gamma", "projection", "adaptation_law", "saturation_adaptation"});
     }
   } else if (spec.type == "hajjir_schwartz") {
     HajjirSchwartzSpec& h = spec.hajjir_schwartz;
@@ -432,6 +534,42 @@ ControllerSpec read_controller(const Node& node, const RobotSpec& robot, const s
 }
 
 // ---- scenario ----------------------------------------------------------------------------
+
+// scenario.torque_limit [N m]: a number for every joint, or an array with null for a joint
+// without a limit; absent (or null): none. 0 is refused: it reads as "no torque at all". A
+// chain's effort limits (URDF <limit effort>) are the default. Returned with 0 for "none".
+Eigen::VectorXd read_torque_limit(ObjectReader& r, const RobotSpec& robot) {
+  const int n = robot.joints;
+  Eigen::VectorXd limit = Eigen::VectorXd::Zero(n);
+  auto node = r.find("torque_limit");
+  Json recorded = Json::array();
+  if (!node || node->json().is_null()) {
+    for (int i = 0; i < n && robot.chain; ++i) {
+      const double e = robot.chain->description().joints[static_cast<std::size_t>(i)].effort_limit;
+      if (std::isfinite(e) && e > 0) limit[i] = e;
+    }
+  } else {
+    const std::string rule = "must be > 0 [N m]; for no limit omit torque_limit, or give null for that joint";
+    if (node->json().is_number()) {
+      limit.setConstant(node->number());
+      require(limit[0] > 0, node->path(), rule + " (got " + format_number(limit[0]) + ")");
+      return limit;
+    }
+    require(node->json().is_array() && static_cast<int>(node->json().size()) == n, node->path(),
+            "must be a number or an array of " + std::to_string(n) + " numbers or nulls, one per joint");
+    for (int i = 0; i < n; ++i) {
+      const Node e = node->element(static_cast<std::size_t>(i));
+      if (e.json().is_null()) continue;
+      limit[i] = e.number();
+      require(limit[i] > 0, e.path(), rule + " (got " + format_number(limit[i]) + ")");
+    }
+    return limit;
+  }
+  for (int i = 0; i < n; ++i) recorded.push_back(limit[i] > 0 ? Json(limit[i]) : Json(nullptr));
+  if (node && node->twin()) *node->twin() = recorded;
+  else r.record("torque_limit", recorded);
+  return limit;
+}
 
 std::vector<double> std_vector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
@@ -606,6 +744,15 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
     s.theta_hat0 = th->vector(p);
   }
   else s.theta_hat0 = r.number("theta_hat0_scale", 1.0) * robot.theta;
+  if (controller && controller->type == "mrac" && controller->mrac.projection.positive_definite_inertia &&
+      s.theta_hat0.size() == 5) {
+    const Eigen::VectorXd& t = s.theta_hat0;
+    const double det = t[0] * t[1] - t[2] * t[2];
+    require(t[1] > 0 && det > controller->mrac.projection.inertia_det_min, r.child_path(th ? "theta_hat0" : "theta_hat0_scale"),
+            "gives an initial estimate outside the physical set the projection keeps (theta1 theta2 - theta3^2 = " +
+                format_number(det) + ", theta2 = " + format_number(t[1]) + "; needs theta2 > 0 and the product above "
+                "controller.projection.inertia_det_min = " + format_number(controller->mrac.projection.inertia_det_min) + ")");
+  }
   if (auto integ = r.find("integrator")) {
     ObjectReader ir(*integ);
     s.integrator = ir.string("method", "dopri5");
@@ -630,17 +777,7 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
   s.quantization = per_joint(r, "quantization", n, 0.0);
   warn_if_beyond(s.quantization, kQuantizationWarning, r.child_path("quantization"), "rad",
                  "bits or encoder counts? (the resolution in rad, e.g. 2 pi / 2^bits)");
-  if (robot.chain && !r.has("torque_limit")) {
-    // A chain's effort limits (URDF <limit effort>) bound the plant's torques by default.
-    s.torque_limit = Eigen::VectorXd::Zero(n);
-    for (int i = 0; i < n; ++i) {
-      const double e = robot.chain->description().joints[i].effort_limit;
-      if (std::isfinite(e)) s.torque_limit[i] = e;
-    }
-    r.record("torque_limit", to_json(s.torque_limit));
-  } else {
-    s.torque_limit = per_joint(r, "torque_limit", n, 0.0);
-  }
+  s.torque_limit = read_torque_limit(r, robot);
   s.noise_std = Eigen::VectorXd::Zero(n);
   if (auto noise = r.find("position_noise")) {
     ObjectReader nr(*noise);

@@ -19,6 +19,19 @@ namespace mrac {
 struct ProjectionSpec {
   Eigen::VectorXd lower, upper;  // a_i, b_i (units of theta_i)
   Eigen::VectorXd delta;         // per parameter, > 0
+  // Two-link arm: a second projection keeps det M(theta_hat) >= inertia_det_min, where
+  // M = [[theta1, theta3], [theta3, theta2]], so that D_hat(q) stays positive definite for every q
+  // (docs/theory.md, "Physical estimates"). It starts to act below inertia_det_start.
+  bool positive_definite_inertia = false;
+  double inertia_det_min = 0, inertia_det_start = 0;  // [kg^2 m^4]
+};
+
+// What the adaptation does while a joint's computed torque exceeds its limit (docs/theory.md,
+// "Adaptation under saturation").
+enum class SaturationAdaptation {
+  computed,  // the paper's law: adapt as if the computed torque had been applied
+  stop,      // theta_hat' = 0 while any joint is at its limit
+  applied,   // adapt on the applied torque: e_v minus W_phi[D_hat^-1 (u_applied - u)]
 };
 
 struct MracSpec {
@@ -35,6 +48,7 @@ struct MracSpec {
   Eigen::VectorXd comp_viscous, comp_coulomb;  // per joint [N m s/rad], [N m]
   double comp_velocity = 0.01;                 // v0 [rad/s]
   bool comp_tanh = true;                       // s = tanh, else (2/pi) atan
+  SaturationAdaptation saturation = SaturationAdaptation::computed;
 };
 
 struct HajjirSchwartzSpec {
@@ -95,7 +109,8 @@ struct ScenarioSpec {
   Eigen::VectorXd quantization;         // encoder resolution per joint [rad], 0: none
   Eigen::VectorXd noise_std;            // position noise per joint [rad], 0: none
   unsigned long long seed = 1;
-  Eigen::VectorXd torque_limit;         // per joint [N m], 0: none
+  // Per joint [N m]; 0 here means the joint has none (null in the design file, where 0 is refused).
+  Eigen::VectorXd torque_limit;
   double payload_time = -1;             // [s] < 0: no payload change
   Eigen::VectorXd payload_delta_theta;  // change of the plant's theta at payload_time
   double divergence_bound = 1e3;        // |q| [rad] or |qdot| [rad/s] beyond it: diverged

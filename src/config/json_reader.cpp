@@ -225,7 +225,13 @@ bool ObjectReader::has(const std::string& key) {
 }
 
 Node ObjectReader::at(const std::string& key) {
-  require(has(key), child_path(key), "is required but missing");
+  if (!has(key)) {
+    // A mistyped required key: name the unknown key first, as finish() would.
+    for (auto it = node_.json().begin(); it != node_.json().end(); ++it)
+      if (std::find(known_.begin(), known_.end(), it.key()) == known_.end() && nearest(it.key(), {key}) == key)
+        fail(child_path(it.key()), "unknown key (did you mean \"" + key + "\"?); \"" + key + "\" is required here");
+    fail(child_path(key), "is required but missing");
+  }
   return Node(node_.json().at(key), child_path(key), node_.twin() ? &(*node_.twin())[key] : nullptr);
 }
 

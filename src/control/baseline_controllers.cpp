@@ -93,7 +93,8 @@ std::unique_ptr<Controller> make_controller(const Design& design, const RobotMod
     if (c.mrac.L1.size() != model.dof())
       fail(where + ".observer", "is required for simulation (mrac synth does not use it): {\"L1\": ..., \"L2\": ...} "
                                 "or {\"bandwidth\": ..., \"damping\": ...}");
-    return std::make_unique<MracController>(model, c.mrac, synthesize_design(design), theta0);
+    return std::make_unique<MracController>(model, c.mrac, synthesize_design(design), theta0,
+                                            design.scenario.torque_limit);
   }
   if (c.type == "hajjir_schwartz") return std::make_unique<HajjirSchwartzController>(model, c.hajjir_schwartz, theta0);
   return std::make_unique<ComputedTorqueController>(model, c.computed_torque, design.robot.theta);

@@ -7,13 +7,16 @@
 #include "common/smooth_sign.h"
 #include "control/projection.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace mrac {
 
 MracController::MracController(const RobotModel& model, const MracSpec& spec, const SynthesisResult& gains,
-                               const Eigen::VectorXd& theta_hat0)
-    : model_(model), spec_(spec), gains_(gains), theta_hat0_(theta_hat0) {
+                               const Eigen::VectorXd& theta_hat0, const Eigen::VectorXd& torque_limit)
+    : model_(model), spec_(spec), gains_(gains), theta_hat0_(theta_hat0),
+      torque_limit_(torque_limit.size() == model.dof() ? torque_limit : Eigen::VectorXd::Zero(model.dof())),
+      llt_(model.dof()) {
   n_ = model.dof();
   p_ = model.num_parameters();
   for (const auto& g : gains.joints) {
@@ -33,9 +36,46 @@ MracController::MracController(const RobotModel& model, const MracSpec& spec, co
   theta_.resize(p_);
   Y_.resize(n_, p_);
   zeta_ev_.resize(p_);
+  deficit_.setZero(n_);
+  Dhat_.setZero(n_, n_);
+  if ((torque_limit_.array() <= 0).all()) spec_.saturation = SaturationAdaptation::computed;  // nothing saturates
 }
 
-int MracController::num_states() const { return 4 * n_ + n_ * p_ * kOrder + p_; }
+int MracController::num_states() const {
+  const int deficit = spec_.saturation == SaturationAdaptation::applied ? kOrder * n_ : 0;
+  return 4 * n_ + n_ * p_ * kOrder + deficit + p_;
+}
+
+bool MracController::saturated(const Eigen::VectorXd& u) {
+  bool any = false;
+  for (int i = 0; i < n_; ++i) {
+    const double limit = torque_limit_[i];
+    deficit_[i] = limit > 0 ? std::clamp(u[i], -limit, limit) - u[i] : 0.0;
+    any = any || deficit_[i] != 0;
+  }
+  return any;
+}
+
+// The saturation deficit as the virtual error sees it: s = W_phi[D_hat^-1 (sat(u) - u)] per
+// joint (docs/theory.md, "Adaptation under saturation"). ev_ is corrected by its output.
+void MracController::deficit_filters(const double* s, double* ds) {
+  if (deficit_.squaredNorm() > 0) {
+    model_.mass_matrix(theta_, q_, Dhat_);
+    llt_.compute(Dhat_);
+    if (llt_.info() == Eigen::Success) llt_.solveInPlace(deficit_);
+    else deficit_.setZero();  // D_hat not positive definite: no model to map the deficit with
+  }
+  for (int i = 0; i < n_; ++i) {
+    const double* a = phi_den_[static_cast<std::size_t>(i)].data();
+    const double* b = phi_num_[static_cast<std::size_t>(i)].data();
+    const double* si = s + i * kOrder;
+    double* dsi = ds + i * kOrder;
+    dsi[0] = si[1];
+    dsi[1] = si[2];
+    dsi[2] = deficit_[i] - (a[0] * si[0] + a[1] * si[1] + a[2] * si[2]);
+    ev_[i] -= b[0] * si[0] + b[1] * si[1] + b[2] * si[2];
+  }
+}
 
 void MracController::initial_state(double* x) const {
   Eigen::Map<Eigen::VectorXd> all(x, num_states());
@@ -57,9 +97,10 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
   const double* qhat = x + 2 * n_;
   const double* qhat_dot = x + 3 * n_;
   const double* z = x + 4 * n_;
-  const double* th = x + 4 * n_ + n_ * p_ * kOrder;
+  const int th_offset = num_states() - p_;
+  const double* th = x + th_offset;
   double* dz = dx + 4 * n_;
-  double* dth = dx + 4 * n_ + n_ * p_ * kOrder;
+  double* dth = dx + th_offset;
   const Eigen::VectorXd& q = in.q;
   for (int i = 0; i < n_; ++i) {
     const JointGains& g = gains_.joints[static_cast<std::size_t>(i)];
@@ -79,6 +120,12 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
     for (int i = 0; i < n_; ++i)
       u[i] += spec_.comp_viscous[i] * qhat_dot_[i] +
               spec_.comp_coulomb[i] * smooth_sign(qhat_dot_[i], spec_.comp_velocity, spec_.comp_tanh);
+  }
+  const bool at_limit = spec_.saturation != SaturationAdaptation::computed && saturated(u);
+  if (spec_.saturation == SaturationAdaptation::applied) {
+    q_ = q;
+    if (!at_limit) deficit_.setZero();
+    deficit_filters(x + 4 * n_ + n_ * p_ * kOrder, dx + 4 * n_ + n_ * p_ * kOrder);
   }
   // zeta = W_phi[Y^T] (38): one third-order filter per (joint i, parameter j) with input Y(i, j),
   // in controllable canonical form, written out: this is the right-hand side's hot spot.
@@ -101,6 +148,10 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
   const ProjectionSpec& pr = spec_.projection;
   for (int j = 0; j < p_; ++j)
     dth[j] = project(th[j], -spec_.adaptation_sign * spec_.gamma[j] * zeta_ev_[j], pr.lower[j], pr.upper[j], pr.delta[j]);
+  if (pr.positive_definite_inertia)
+    project_two_link_inertia(th, spec_.gamma.data(), pr.inertia_det_min, pr.inertia_det_start, dth);
+  if (at_limit && spec_.saturation == SaturationAdaptation::stop)
+    for (int j = 0; j < p_; ++j) dth[j] = 0;
 }
 
 }  // namespace mrac

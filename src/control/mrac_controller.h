@@ -1,6 +1,9 @@
 // The paper's MRAC (section 3). State: w1, w2 (n each), observer qhat, qhat_dot (n each),
-// zeta filter states (3 n p: W_phi has order 3), theta_hat (p).
+// zeta filter states (3 n p: W_phi has order 3), with spec.saturation == applied the filters of
+// the saturation deficit (3 n), theta_hat (p).
 #pragma once
+
+#include <Eigen/Cholesky>
 
 #include "control/controller.h"
 #include "synth/mrac_synthesis.h"
@@ -10,7 +13,7 @@ namespace mrac {
 class MracController final : public Controller {
  public:
   MracController(const RobotModel& model, const MracSpec& spec, const SynthesisResult& gains,
-                 const Eigen::VectorXd& theta_hat0);
+                 const Eigen::VectorXd& theta_hat0, const Eigen::VectorXd& torque_limit);
   std::string name() const override { return "mrac"; }
   int num_states() const override;
   void initial_state(double* x) const override;
@@ -23,12 +26,16 @@ class MracController final : public Controller {
   MracSpec spec_;
   SynthesisResult gains_;
   Eigen::VectorXd theta_hat0_;
+  Eigen::VectorXd torque_limit_;  // [N m] per joint, 0: none (the actuators' limits, known to the controller)
   static constexpr int kOrder = 3;  // of W_phi, hence of each zeta filter
   int n_ = 0, p_ = 0;
   std::vector<Eigen::VectorXd> phi_den_, phi_num_;  // ascending: a0..a_{m-1}, b0..b_{m-1}
   // Scratch, sized once.
-  Eigen::VectorXd q_, qhat_dot_, v_, ev_, theta_, zeta_ev_;
-  Eigen::MatrixXd Y_;
+  Eigen::VectorXd q_, qhat_dot_, v_, ev_, theta_, zeta_ev_, deficit_;
+  Eigen::MatrixXd Y_, Dhat_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  bool saturated(const Eigen::VectorXd& u);  // fills deficit_ = sat(u) - u
+  void deficit_filters(const double* s, double* ds);
 };
 
 }  // namespace mrac

@@ -10,6 +10,11 @@
 
 namespace mrac {
 
+// Above this share of a run at a torque limit a joint is reported (simulate, tune): the
+// controller's design, and the adaptation law, which assumes the computed torque is applied,
+// no longer describe the loop.
+inline constexpr double kSaturatedShareReported = 0.05;
+
 std::string metrics_to_json(const Design& design, const SimulationResult& result);
 
 // Runs the design into `dir` (an existing folder, typically a StagedDirectory's staging folder).

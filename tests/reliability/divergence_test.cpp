@@ -24,14 +24,16 @@ struct DivergingCase {
 };
 
 // The printed sign of eq. (37) with a large Gamma and projection bounds that do not bind
-// (docs/theory.md): the estimates run away within a fraction of a second.
+// (docs/theory.md): the estimates run away within a fraction of a second. The physical projection
+// is off: it keeps D_hat positive definite, which alone stops this run from diverging.
 std::string diverging_design(const DivergingCase& c) {
   return R"({
   "robot": {"model": "two_link_planar", "physical": {"masses": [10, 5], "lengths": [1, 1]}},
   "reference_model": {"num": [25], "den": [1, 10, 25]},
   "controller": {"type": "mrac", "lambda": 10, "l": 1, "observer": {"L1": 200, "L2": 10000},
                  "gamma": 5, "adaptation_law": "as_printed",
-                 "projection": {"lower": [-1e6, -1e6, -1e6, -1e6, -1e6], "upper": [1e6, 1e6, 1e6, 1e6, 1e6]}},
+                 "projection": {"lower": [-1e6, -1e6, -1e6, -1e6, -1e6], "upper": [1e6, 1e6, 1e6, 1e6, 1e6],
+                                "delta": 0.1, "positive_definite_inertia": false}},
   "scenario": {"duration": 20, "reference": {"type": "step", "amplitude": 1}, "theta_hat0_scale": 0.75,
                "integrator": )" + c.integrator + R"(, "output_interval": 0.001,
                "divergence_bound": )" + c.divergence_bound + "}\n}\n";

@@ -52,12 +52,17 @@ TEST(TorqueDemand, SimulateWarnsBeforeAndAfterTheRunAndSaysSoInMetrics) {
   EXPECT_GT(m["torque_demand"]["hold"][0].get<double>(), 12.0);
 }
 
-TEST(TorqueDemand, NoWarningForThePaperExample) {
-  // The paper's arm has no torque limits: nothing to warn about.
+TEST(TorqueDemand, NoTorqueWarningForThePaperExample) {
+  // The paper's arm has no torque limits: nothing to warn about there. Its one warning is that
+  // the reproduction's projection bounds admit a non-physical inertia (docs/reproduction.md).
   const std::string dir = temp_dir("feasibility_paper");
   const CommandResult r = run_mrac("simulate " + source_path("data/paper/mrac.json") + " --out " + dir + "/out");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("torque limit"), std::string::npos) << r.err;
+  const auto first = r.err.find("warning");
+  ASSERT_NE(first, std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("D(q) is not positive definite"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("warning", first + 1), std::string::npos) << r.err;
 }
 
 }  // namespace
