@@ -314,7 +314,8 @@ void read_inertia_projection(ObjectReader& r, const RobotSpec& robot, bool avail
   spec.inertia_det_start = std::min(2 * spec.inertia_det_min, 0.5 * (spec.inertia_det_min + det));
 }
 
-// inertia_projection: the controller may use positive_definite_inertia (the two-link MRAC).
+// inertia_projection: the controller computes its torque with D(q, theta_hat) (the MRAC), so the
+// bounds are checked for an indefinite inertia, and the two-link arm's projection is offered.
 ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int p, const std::string& directory,
                                bool inertia_projection = false) {
   ProjectionSpec spec;
@@ -358,7 +359,7 @@ ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int
     spec.delta = default_delta(spec);
   }
   read_inertia_projection(r, robot, inertia_projection && robot.model == "two_link_planar", spec);
-  if (default_bounds && robot.chain && !r.has("delta")) {
+  if (default_bounds && robot.chain && inertia_projection && !r.has("delta")) {
     const Eigen::Vector2d scale = physical_default_scale(robot, spec);
     r.record("bounds_scale", to_json(scale));
   } else if (default_bounds) {
@@ -366,21 +367,24 @@ ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int
   }
   if (!r.has("delta")) r.record("delta", to_json(spec.delta));
   if (node) r.finish();
-  if (!spec.positive_definite_inertia && robot.model != "")
+  // Only the MRAC computes its torque with D(q, theta_hat); the baseline's D_hat is fixed at theta_hat0.
+  if (inertia_projection && !spec.positive_definite_inertia && robot.model != "")
     if (const auto bad = indefinite_in_reach(robot, spec))
-      warn(path + ": the bounds widened by delta let theta_hat reach " + format_vector(bad->theta) +
+      warn(path + ": the bounds widened by delta let theta_hat reach " +
+           (p <= 8 ? format_vector(bad->theta) : std::string("a corner of the bounds")) +
            ", where D(q) is not positive definite (smallest eigenvalue " + format_number(bad->min_eigenvalue) +
            " at q = " + format_vector(bad->q) + " rad): the torque law would use a non-physical inertia; "
            "narrow the bounds or delta" +
            (robot.model == "two_link_planar" ? std::string(", or set positive_definite_inertia true") : std::string()));
   // The effective design states the bounds that were used, whichever way they were given.
-  if (node && node->twin()) {
+  {
     Json effective{{"lower", to_json(spec.lower)}, {"upper", to_json(spec.upper)}, {"delta", to_json(spec.delta)}};
     if (inertia_projection && robot.model == "two_link_planar") {
       effective["positive_definite_inertia"] = spec.positive_definite_inertia;
       if (spec.positive_definite_inertia) effective["inertia_det_min"] = spec.inertia_det_min;
     }
-    *node->twin() = effective;
+    if (node && node->twin()) *node->twin() = effective;
+    else if (!node) parent.record("projection", effective);
   }
   return spec;
 }
@@ -750,7 +754,7 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
     const double det = t[0] * t[1] - t[2] * t[2];
     require(t[1] > 0 && det > controller->mrac.projection.inertia_det_min, r.child_path(th ? "theta_hat0" : "theta_hat0_scale"),
             "gives an initial estimate outside the physical set the projection keeps (theta1 theta2 - theta3^2 = " +
-                format_number(det) + ", theta2 = " + format_number(t[1]) + "; needs theta2 > 0 and the product above "
+                format_number(det) + ", theta2 = " + format_number(t[1]) + "; needs theta2 > 0 and theta1 theta2 - theta3^2 > "
                 "controller.projection.inertia_det_min = " + format_number(controller->mrac.projection.inertia_det_min) + ")");
   }
   if (auto integ = r.find("integrator")) {

@@ -1,0 +1,284 @@
+// Issue 13's guardrails on the adaptive loop: the two-link arm's physical projection (det M of
+// theta_hat kept above inertia_det_min), the search for an indefinite inertia in a box of
+// estimates against brute-force enumeration, the adaptation remedies under torque saturation on
+// the shipped case, and the flags of mrac tune.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "config/design.h"
+#include "control/projection.h"
+#include "robot/inertia_check.h"
+#include "robot/serial_chain.h"
+#include "robot/robot_model.h"
+#include "sim/simulator.h"
+#include "test_util.h"
+
+namespace mrac::testing {
+namespace {
+
+using Json = nlohmann::json;
+
+// theta1 theta2 - theta3^2: positive (with theta2 > 0) iff D_hat(q) is positive definite for all q.
+double inertia_det(const double* t) { return t[0] * t[1] - t[2] * t[2]; }
+
+// ---- the projection, as a function -------------------------------------------------------
+
+// The operations are a few products and one division of O(1) numbers.
+constexpr double kRounding = 1e-12;
+
+TEST(InertiaProjection, RemovesTheDecreaseOfTheDeterminantAtTheInnerEdge) {
+  const double th[5] = {2.0, 1.0, 1.3, 0, 0};  // m = 2 - 1.69 = 0.31
+  const double gamma[5] = {0.1, 0.2, 0.3, 0.1, 0.1};
+  double dth[5] = {-1.0, -0.5, 2.0, 0.7, -0.4};  // lowers m: dm = 1(-1) + 2(-0.5) - 2.6(2) < 0
+  project_two_link_inertia(th, gamma, 0.31, 0.62, dth);
+  const double rate = th[1] * dth[0] + th[0] * dth[1] - 2 * th[2] * dth[2];
+  EXPECT_NEAR(rate, 0.0, kRounding) << "at m = inertia_det_min the determinant must not decrease";
+  EXPECT_EQ(dth[3], 0.7);  // gravity parameters are not touched
+  EXPECT_EQ(dth[4], -0.4);
+}
+
+TEST(InertiaProjection, ScalesTheDecreaseLinearlyInTheLayerAndLeavesTheRestAlone) {
+  const double gamma[5] = {1, 1, 1, 1, 1};
+  const double th[5] = {2.0, 1.0, 1.2, 0, 0};  // m = 2 - 1.44 = 0.56, in (0.4, 0.8): c = 0.6
+  double dth[5] = {-1.0, 0, 0, 0, 0};
+  const double before = th[1] * dth[0];
+  project_two_link_inertia(th, gamma, 0.4, 0.8, dth);
+  const double after = th[1] * dth[0] + th[0] * dth[1] - 2 * th[2] * dth[2];
+  EXPECT_NEAR(after, (1 - 0.6) * before, kRounding);
+  double inward[5] = {1.0, 0.5, -0.2, 0, 0};  // raises m: untouched
+  const double copy[5] = {1.0, 0.5, -0.2, 0, 0};
+  project_two_link_inertia(th, gamma, 0.4, 0.8, inward);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(inward[i], copy[i]);
+  const double far[5] = {4.0, 1.0, 1.2, 0, 0};  // m = 2.56 >= m_start
+  double outward[5] = {-1.0, -1.0, 1.0, 0, 0};
+  project_two_link_inertia(far, gamma, 0.4, 0.8, outward);
+  EXPECT_EQ(outward[0], -1.0);
+}
+
+// ---- the projection, in the paper's closed loop ----------------------------------------------
+
+// dopri5 at rtol 1e-6 integrates m' >= 0 at the edge; between output rows the estimate can
+// overshoot the edge by the step's local error only. A thousandth of inertia_det_min bounds it.
+constexpr double kEdgeOvershoot = 1e-3;
+
+std::vector<std::vector<double>> theta_hat_log(const Design& d, int p) {
+  std::vector<std::vector<double>> out;
+  const int first = static_cast<int>(log_columns(d).size()) - p;
+  simulate(d, [&](const std::vector<double>& row) { out.emplace_back(row.begin() + first, row.end()); });
+  return out;
+}
+
+TEST(InertiaProjection, KeepsThePaperRunsEstimatePhysicalWhereTheReproductionsBoundsDoNot) {
+  Json j = Json::parse(read_text(source_path("data/paper/mrac.json")));
+  j["scenario"]["output_interval"] = 0.001;
+  const Design off = parse_design(j.dump(), "paper_off.json");
+  ASSERT_FALSE(off.controller.mrac.projection.positive_definite_inertia) << "the reproduction keeps the paper's law";
+  double worst_off = INFINITY;
+  for (const auto& th : theta_hat_log(off, 5)) worst_off = std::min(worst_off, inertia_det(th.data()));
+  // The printed law with the reproduction's bounds drives theta_hat where D_hat is indefinite.
+  EXPECT_LT(worst_off, 0.0);
+
+  j["controller"]["projection"].erase("positive_definite_inertia");  // the default: on
+  const Design on = parse_design(j.dump(), "paper_on.json");
+  ASSERT_TRUE(on.controller.mrac.projection.positive_definite_inertia);
+  const double m_min = on.controller.mrac.projection.inertia_det_min;
+  EXPECT_NEAR(m_min, 0.1 * inertia_det(on.robot.theta.data()), kRounding);
+  double worst_on = INFINITY;
+  for (const auto& th : theta_hat_log(on, 5)) {
+    worst_on = std::min(worst_on, inertia_det(th.data()));
+    EXPECT_GT(th[1], 0.0);
+  }
+  EXPECT_GE(worst_on, m_min * (1 - kEdgeOvershoot));
+  std::printf("min theta1 theta2 - theta3^2: %.4f without, %.4f with the projection (inertia_det_min %.4f)\n",
+              worst_off, worst_on, m_min);
+}
+
+// ---- the search for an indefinite inertia --------------------------------------------------------
+
+// Brute force for the two-link arm: D(q) is positive definite for all q iff M = [[t1, t3], [t3, t2]]
+// is (docs/theory.md), lambda_min(M) is concave in theta, so the box holds an indefinite point iff
+// one of the 8 vertices in (t1, t2, t3) does.
+bool box_has_indefinite_inertia(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  for (int v = 0; v < 8; ++v) {
+    const double t1 = v & 1 ? hi[0] : lo[0], t2 = v & 2 ? hi[1] : lo[1], t3 = v & 4 ? hi[2] : lo[2];
+    if (t2 <= 0 || t1 * t2 - t3 * t3 <= 0) return true;
+  }
+  return false;
+}
+
+TEST(InertiaCheck, AgreesWithVertexEnumerationOnTheTwoLinkArm) {
+  const TwoLinkPlanar model;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0, 1);
+  const Eigen::VectorXd q_min = Eigen::VectorXd::Constant(2, -INFINITY), q_max = -q_min;
+  int indefinite = 0, disagreements = 0;
+  for (int k = 0; k < 300; ++k) {
+    Eigen::VectorXd theta(5);
+    theta << 1 + 9 * unit(rng), 0.2 + 2 * unit(rng), 0, 1 + 9 * unit(rng), 0.2 + 2 * unit(rng);
+    theta[2] = std::sqrt(theta[0] * theta[1]) * (0.3 + 0.6 * unit(rng));  // physical centre
+    const double half = 0.05 + 0.6 * unit(rng);
+    const Eigen::VectorXd lo = theta * (1 - half), hi = theta * (1 + half);
+    const bool truth = box_has_indefinite_inertia(lo, hi);
+    const auto found = find_indefinite_inertia(model, lo, hi, q_min, q_max);
+    indefinite += truth;
+    if (found) {  // a result must be a true counterexample, inside the box
+      Eigen::Matrix2d D;
+      model.mass_matrix(found->theta, found->q, D);
+      EXPECT_LE(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(D).eigenvalues()[0], 0.0);
+      EXPECT_TRUE(((found->theta - lo).array() >= 0).all() && ((hi - found->theta).array() >= 0).all());
+    }
+    disagreements += truth != found.has_value();
+  }
+  EXPECT_GT(indefinite, 30) << "the sample must hold both kinds of box";
+  EXPECT_LT(indefinite, 270);
+  EXPECT_EQ(disagreements, 0);
+}
+
+TEST(InertiaCheck, ChainDefaultBoundsAreNarrowedUntilNoIndefiniteInertiaIsFound) {
+  Json j = Json::parse(read_text(source_path("data/examples/arms/ur5_mrac.json")));
+  j["controller"].erase("projection");
+  j["robot"]["urdf"]["file"] = source_path("data/examples/arms/ur5_like.urdf");
+  const Design d = parse_design(j.dump(), "ur5_default_bounds.json");
+  const ProjectionSpec& pr = d.controller.mrac.projection;
+  const Json effective = Json::parse(d.effective_json);
+  const auto scale = effective["controller"]["projection"];
+  ASSERT_TRUE(scale.contains("lower")) << effective["controller"].dump();
+  const auto model = make_robot_model(d.robot);
+  Eigen::VectorXd q_min(6), q_max(6);
+  for (int i = 0; i < 6; ++i) {
+    q_min[i] = d.robot.chain->description().joints[static_cast<std::size_t>(i)].position_min;
+    q_max[i] = d.robot.chain->description().joints[static_cast<std::size_t>(i)].position_max;
+  }
+  // The shipped [0.5, 1.5] admits an indefinite inertia (so narrowing was needed) ...
+  Eigen::VectorXd wide_lo = (d.robot.theta.array() >= 0).select(0.5 * d.robot.theta, 1.5 * d.robot.theta);
+  Eigen::VectorXd wide_hi = (d.robot.theta.array() >= 0).select(1.5 * d.robot.theta, 0.5 * d.robot.theta);
+  EXPECT_TRUE(find_indefinite_inertia(*model, wide_lo, wide_hi, q_min, q_max).has_value());
+  // ... the default is narrower, and a search with ten times the samples finds nothing in it.
+  EXPECT_LT((pr.upper - pr.lower).cwiseAbs().maxCoeff(), (wide_hi - wide_lo).cwiseAbs().maxCoeff());
+  EXPECT_FALSE(find_indefinite_inertia(*model, pr.lower - pr.delta, pr.upper + pr.delta, q_min, q_max, 640));
+}
+
+// ---- adaptation under saturation: issue 13's case ------------------------------------------
+
+const char* const kCase = "data/examples/saturation/arm_4kg_step.json";
+
+// An estimate "wound up": within 1 % of the projection's reach [a - delta, b + delta] from one of
+// its ends while the true value lies inside the bounds.
+int wound_up(const Design& d, const std::vector<double>& th, const Eigen::VectorXd& truth) {
+  const ProjectionSpec& pr = d.controller.mrac.projection;
+  int count = 0;
+  for (int i = 0; i < 5; ++i) {
+    const double lo = pr.lower[i] - pr.delta[i], hi = pr.upper[i] + pr.delta[i], margin = 0.01 * (hi - lo);
+    const bool truth_inside = truth[i] > lo + margin && truth[i] < hi - margin;
+    if (truth_inside && (th[i] < lo + margin || th[i] > hi - margin)) ++count;
+  }
+  return count;
+}
+
+struct SaturatedRun {
+  int wound_before_payload = 0, wound_at_end = 0;
+  double worst_relative_before = 0;  // over theta1, theta3, theta4, theta5 at t = 5 s-
+};
+
+SaturatedRun run_case(const std::string& remedy) {
+  Json j = Json::parse(read_text(source_path(kCase)));
+  j["controller"]["saturation_adaptation"] = remedy;
+  j["scenario"]["output_interval"] = 0.01;
+  const Design d = parse_design(j.dump(), "case_" + remedy + ".json");
+  const auto log = theta_hat_log(d, 5);
+  const std::vector<double>& before = log[499];  // t = 4.99 s, the last row before the payload
+  const Eigen::VectorXd after_payload = d.robot.theta + d.scenario.payload_delta_theta;
+  SaturatedRun r;
+  r.wound_before_payload = wound_up(d, before, d.robot.theta);
+  r.wound_at_end = wound_up(d, log.back(), after_payload);
+  for (int i : {0, 2, 3, 4})
+    r.worst_relative_before = std::max(r.worst_relative_before, std::abs(before[i] / d.robot.theta[i] - 1));
+  return r;
+}
+
+TEST(SaturationAdaptation, ThePapersLawWindsUpAndBothRemediesDoNot) {
+  const SaturatedRun computed = run_case("computed"), stop = run_case("stop"), applied = run_case("applied");
+  std::printf("wound up before / after the payload: computed %d / %d, stop %d / %d, applied %d / %d; worst relative "
+              "error at 5 s (theta1, 3, 4, 5): computed %.2f, stop %.2f, applied %.2f\n",
+              computed.wound_before_payload, computed.wound_at_end, stop.wound_before_payload, stop.wound_at_end,
+              applied.wound_before_payload, applied.wound_at_end, computed.worst_relative_before,
+              stop.worst_relative_before, applied.worst_relative_before);
+  EXPECT_GE(computed.wound_before_payload, 2);
+  EXPECT_EQ(stop.wound_before_payload, 0);
+  EXPECT_EQ(stop.wound_at_end, 0);
+  EXPECT_EQ(applied.wound_before_payload, 0);
+  EXPECT_EQ(applied.wound_at_end, 0);
+  // Adapting on the applied torque also keeps the estimates informative: the error equation it
+  // adapts on vanishes at theta_hat = theta during saturation (docs/theory.md). A fifth of the
+  // computed law's worst error bounds it (measured: 0.06 against 0.57).
+  EXPECT_LT(applied.worst_relative_before, 0.2 * computed.worst_relative_before);
+}
+
+// The remedies change nothing while no joint reaches its limit: the same ODE (the applied
+// remedy's extra filters have zero input and stay at rest).
+constexpr double kSameOde = 1e-12;
+
+TEST(SaturationAdaptation, RemediesAreThePapersLawWhenNothingSaturates) {
+  Json j = Json::parse(read_text(source_path("data/paper/mrac.json")));
+  j["scenario"]["torque_limit"] = 1e4;  // far above the run's peaks (about 450 and 130 N m)
+  const SimulationResult reference = simulate(parse_design(j.dump(), "paper.json"));
+  for (const char* remedy : {"stop", "applied"}) {
+    j["controller"]["saturation_adaptation"] = remedy;
+    const SimulationResult r = simulate(parse_design(j.dump(), "paper.json"));
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_NEAR(r.joints[i].max_abs_error, reference.joints[i].max_abs_error, kSameOde) << remedy;
+      EXPECT_EQ(r.joints[i].saturated_fraction, 0.0);
+    }
+    EXPECT_TRUE(matrices_near(r.final_theta_hat, reference.final_theta_hat, kSameOde)) << remedy;
+  }
+}
+
+// ---- mrac tune's flags ---------------------------------------------------------------------
+
+TEST(TuneFlags, ReportsThatTheBestDesignSaturatesAndAVariableOnItsBound) {
+  const std::string dir = temp_dir("tune_flags");
+  Json j = Json::parse(read_text(source_path("data/examples/saturation/arm_4kg_tune.json")));
+  // gamma limited to [0.01, 0.02]: the tuned gain wants more (0.19 in [0.01, 1]), so it ends on
+  // the upper bound.
+  j["tune"]["variables"][0]["upper"] = 0.02;
+  j["controller"]["gamma"] = 0.015;
+  write_text(dir + "/design.json", j.dump(2));
+  const CommandResult r = run_mrac("tune " + dir + "/design.json --out " + dir + "/out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: tune: with the tuned design, joint 1 is at its torque limit"), std::string::npos) << r.err;
+  const Json report = Json::parse(read_text(dir + "/out/report.json"));
+  bool saturation = false, bound = false;
+  for (const auto& f : report["flags"]) {
+    saturation = saturation || f.get<std::string>().find("joint 1 is at its torque limit") != std::string::npos;
+    bound = bound || f.get<std::string>().find("controller.gamma) ended on its upper bound") != std::string::npos;
+  }
+  EXPECT_TRUE(saturation) << report["flags"].dump(1);
+  EXPECT_TRUE(bound) << report["flags"].dump(1);
+  EXPECT_EQ(report["variables"][0]["on_bound"], "upper");
+  EXPECT_TRUE(report["variables"][1]["on_bound"].is_null()) << report["variables"][1].dump();
+  const double share = report["tuning_scenarios"]["after"][0]["joints"][0]["saturated_fraction"].get<double>();
+  EXPECT_GT(share, 0.5);
+}
+
+// ---- the design file ------------------------------------------------------------------------
+
+TEST(TorqueLimit, NullMeansNoLimitForThatJointAndTheEffectiveDesignReloads) {
+  Json j = Json::parse(read_text(source_path(kCase)));
+  j["scenario"]["torque_limit"] = {12, nullptr};
+  const Design d = parse_design(j.dump(), "null_limit.json");
+  EXPECT_EQ(d.scenario.torque_limit[0], 12.0);
+  EXPECT_EQ(d.scenario.torque_limit[1], 0.0);  // internal spelling of "none"
+  const Design again = parse_design(d.effective_json, "effective.json");
+  EXPECT_TRUE(matrices_near(again.scenario.torque_limit, d.scenario.torque_limit, 0.0));
+  j["scenario"].erase("torque_limit");
+  const Json effective = Json::parse(parse_design(j.dump(), "no_limit.json").effective_json);
+  EXPECT_EQ(effective["scenario"]["torque_limit"], Json::array({nullptr, nullptr}));
+}
+
+}  // namespace
+}  // namespace mrac::testing
