@@ -272,14 +272,13 @@ std::string format_vector(const Eigen::VectorXd& v) {
 
 // The default bounds of a chain: theta * [0.5, 1.5], narrowed until no estimate they let the
 // projection reach makes D(q) indefinite (checked, not proven: find_indefinite_inertia).
-Eigen::Vector2d physical_default_scale(const RobotSpec& robot, ProjectionSpec& spec) {
+void physical_default_scale(const RobotSpec& robot, ProjectionSpec& spec) {
   double half_width = 0.5;
   for (int attempt = 0; attempt < 12; ++attempt, half_width *= 0.7) {
     scaled_bounds(robot.theta, Eigen::Vector2d(1 - half_width, 1 + half_width), spec);
     spec.delta = default_delta(spec);
-    if (!indefinite_in_reach(robot, spec)) break;
+    if (!indefinite_in_reach(robot, spec)) return;
   }
-  return {1 - half_width, 1 + half_width};
 }
 
 // The two-link arm's second projection (det M >= inertia_det_min): on by default for the MRAC.
@@ -359,13 +358,8 @@ ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int
     spec.delta = default_delta(spec);
   }
   read_inertia_projection(r, robot, inertia_projection && robot.model == "two_link_planar", spec);
-  if (default_bounds && robot.chain && inertia_projection && !r.has("delta")) {
-    const Eigen::Vector2d scale = physical_default_scale(robot, spec);
-    r.record("bounds_scale", to_json(scale));
-  } else if (default_bounds) {
-    r.record("bounds_scale", to_json(Eigen::Vector2d(0.5, 1.5)));
-  }
-  if (!r.has("delta")) r.record("delta", to_json(spec.delta));
+  // (The effective design states the bounds themselves, below, whichever way they were given.)
+  if (default_bounds && robot.chain && inertia_projection && !r.has("delta")) physical_default_scale(robot, spec);
   if (node) r.finish();
   // Only the MRAC computes its torque with D(q, theta_hat); the baseline's D_hat is fixed at theta_hat0.
   if (inertia_projection && !spec.positive_definite_inertia && robot.model != "")

@@ -161,6 +161,8 @@ TEST(InertiaCheck, ChainDefaultBoundsAreNarrowedUntilNoIndefiniteInertiaIsFound)
   // ... the default is narrower, and a search with ten times the samples finds nothing in it.
   EXPECT_LT((pr.upper - pr.lower).cwiseAbs().maxCoeff(), (wide_hi - wide_lo).cwiseAbs().maxCoeff());
   EXPECT_FALSE(find_indefinite_inertia(*model, pr.lower - pr.delta, pr.upper + pr.delta, q_min, q_max, 640));
+  std::printf("UR5-like default bounds: theta x [%.3f, %.3f]\n", (pr.lower.array() / d.robot.theta.array()).minCoeff(),
+              (pr.upper.array() / d.robot.theta.array()).maxCoeff());
 }
 
 // ---- adaptation under saturation: issue 13's case ------------------------------------------
