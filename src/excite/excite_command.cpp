@@ -186,19 +186,33 @@ std::string limits_text(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
 void write_plots(const std::filesystem::path& dir, const ExciteSpec& spec, int n) {
   const auto& L = spec.limits;
   const Eigen::VectorXd none;
+  const Eigen::VectorXd minus_qdot = -L.qdot, minus_qddot = -L.qddot, minus_torque = -L.torque;
   const struct {
     const char* column;
     const char* name;
     const char* label;
     std::string limits;
-  } quantities[] = {{"q", "trajectory_q", "q [rad]", limits_text(L.q_min, L.q_max)},
-                    {"qdot", "trajectory_qdot", "qdot [rad/s]", limits_text(none, L.qdot)},
-                    {"qddot", "trajectory_qddot", "qddot [rad/s^2]", limits_text(none, L.qddot)},
-                    {"tau", "trajectory_torque", "predicted torque [N m]", limits_text(none, L.torque)}};
+    const Eigen::VectorXd *lo, *hi;  // drawn as lines, joint j's in its colour
+  } quantities[] = {{"q", "trajectory_q", "q [rad]", limits_text(L.q_min, L.q_max), &L.q_min, &L.q_max},
+                    {"qdot", "trajectory_qdot", "qdot [rad/s]", limits_text(none, L.qdot), &minus_qdot, &L.qdot},
+                    {"qddot", "trajectory_qddot", "qddot [rad/s^2]", limits_text(none, L.qddot), &minus_qddot, &L.qddot},
+                    {"tau", "trajectory_torque", "predicted torque [N m]", limits_text(none, L.torque), &minus_torque,
+                     &L.torque}};
   for (const auto& q : quantities) {
-    PlotSpec plot{q.name, std::string("Excitation trajectory: ") + q.label + " (" + q.limits + ")", "t [s]", q.label, {}};
+    PlotSpec plot{q.name, std::string("Excitation trajectory: ") + q.label + "\n" + q.limits, "t [s]", q.label, {}};
     for (int j = 1; j <= n; ++j)
-      plot.series.push_back({"trajectory.csv", "t", q.column + std::to_string(j), "joint " + std::to_string(j)});
+      plot.series.push_back({"trajectory.csv", "t", q.column + std::to_string(j), "joint " + std::to_string(j), j});
+    // The limits as dashed lines in the joint's colour; one grey pair when every joint shares them.
+    bool shared = n > 1, any = false;
+    for (int j = 0; j < n; ++j) {
+      shared = shared && (*q.lo)[j] == (*q.lo)[0] && (*q.hi)[j] == (*q.hi)[0];
+      any = any || std::isfinite((*q.hi)[j]);
+    }
+    for (int j = 0; j < (shared ? 1 : n); ++j)
+      for (const Eigen::VectorXd* v : {q.lo, q.hi})
+        if (std::isfinite((*v)[j]))
+          plot.hlines.push_back({(*v)[j], shared && v == q.hi ? "limit, every joint" : "", shared ? 0 : j + 1});
+    if (any && !shared) plot.key_entries.push_back({"dashed: limits", 0, Dash::dashed});
     if (!render_plot(dir, plot)) {
       std::cerr << "mrac excite: note: gnuplot is not available or failed; no plots (the data are in trajectory.csv)\n";
       return;

@@ -1,5 +1,7 @@
 #include "io/plot.h"
 
+#include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -19,37 +21,121 @@ int column_index(const std::filesystem::path& csv, const std::string& name) {
   throw std::runtime_error("plot: no column " + name + " in " + csv.string());
 }
 
+// A gnuplot string: double-quoted, so that a newline in a title breaks the line (backquotes,
+// which gnuplot substitutes even there, become plain quotes).
 std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '\\' || c == '"') out += '\\';
+    if (c == '\n') out += "\\n";
+    else out += c == '`' ? '\'' : c;  // a backquote would run a shell command
+  }
+  return out + "\"";
+}
+
+// A word for the shell.
+std::string shell_quoted(const std::string& s) {
   std::string out = "'";
-  for (char c : s) out += (c == '\'') ? std::string("''") : std::string(1, c);
+  for (char c : s) out += (c == '\'') ? std::string("'\\''") : std::string(1, c);
   return out + "'";
 }
+
+// Shortest text that reads back as the same double.
+std::string number(double x) {
+  if (!std::isfinite(x)) throw std::runtime_error("plot: a non-finite value cannot be drawn");
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
+// Colour-blind-safe enough, distinct on white: blue, red, green, orange, purple, brown, pink, cyan.
+const char* const kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+constexpr int kPaletteSize = sizeof kPalette / sizeof kPalette[0];
+constexpr const char* kLineGrey = "#404040";
+
+std::string colour(int k) {
+  return std::string("lc rgb '") + (k >= 1 ? kPalette[(k - 1) % kPaletteSize] : kLineGrey) + "'";
+}
+
+std::string dash(Dash d) {
+  switch (d) {
+    case Dash::dashed: return "dt 2";
+    case Dash::dotted: return "dt 3";
+    default: return "dt solid";
+  }
+}
+
+std::string title_of(const std::string& t) { return t.empty() ? "notitle" : "title " + quoted(t); }
 
 }  // namespace
 
 bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
-bool render_plot(const std::filesystem::path& dir, const PlotSpec& spec) {
-  if (!gnuplot_available()) return false;
-  std::ostringstream plot;
+std::string plot_script(const std::filesystem::path& dir, const PlotSpec& spec) {
+  if (spec.series.empty()) throw std::runtime_error("plot " + spec.name + ": no series");
+  std::ostringstream data, plot, head;
+  int next_colour = 1;
   for (std::size_t i = 0; i < spec.series.size(); ++i) {
     const PlotSeries& s = spec.series[i];
-    const auto csv = dir / s.file;
-    plot << (i ? ", \\\n     " : "plot ") << quoted(s.file) << " using " << column_index(csv, s.x_column) << ":"
-         << column_index(csv, s.y_column) << " with lines lw 1.5 title " << quoted(s.title);
+    std::string source, x = "1", y = "2";
+    if (s.file.empty()) {
+      if (s.x.size() != s.y.size() || s.x.empty())
+        throw std::runtime_error("plot " + spec.name + ": inline series " + s.title + " needs as many x as y values");
+      const std::string block = "$series" + std::to_string(i + 1);
+      data << block << " << EOD\nx,y\n";  // a header line, as the CSV files have
+      for (std::size_t k = 0; k < s.x.size(); ++k) data << number(s.x[k]) << "," << number(s.y[k]) << "\n";
+      data << "EOD\n";
+      source = block;
+    } else {
+      const auto csv = dir / s.file;
+      source = quoted(s.file);
+      x = std::to_string(column_index(csv, s.x_column));
+      y = std::to_string(column_index(csv, s.y_column));
+    }
+    if (s.y_scale != 1) y = "(" + number(s.y_scale) + "*$" + y + ")";
+    const int c = s.color >= 1 ? s.color : next_colour++;
+    plot << (i ? ", \\\n     " : "plot ") << source << " using " << x << ":" << y
+         << (s.points ? " with points pt 7 ps 0.5 " : " with lines lw 1.5 " + dash(s.dash) + " ") << colour(c) << " "
+         << title_of(s.title);
   }
-  std::ofstream gp(dir / (spec.name + ".gp"));
+  // Horizontal lines as constant functions (so that autoscaling keeps them in view), vertical
+  // ones as arrows across the graph (they cannot widen the x range); their key entries follow.
+  for (const PlotLine& l : spec.hlines)
+    plot << ", \\\n     " << number(l.value) << " with lines lw 1.2 " << dash(l.dash) << " " << colour(l.color) << " "
+         << title_of(l.label);
+  for (std::size_t i = 0; i < spec.vlines.size(); ++i) {
+    const PlotLine& l = spec.vlines[i];
+    head << "set arrow " << i + 1 << " from first " << number(l.value) << ", graph 0 to first " << number(l.value)
+         << ", graph 1 nohead front lw 1.2 " << dash(l.dash) << " " << colour(l.color) << "\n";
+    if (!l.label.empty())
+      plot << ", \\\n     keyentry with lines lw 1.2 " << dash(l.dash) << " " << colour(l.color) << " " << title_of(l.label);
+  }
+  for (const KeyEntry& k : spec.key_entries)
+    plot << ", \\\n     keyentry with lines lw 1.5 " << dash(k.dash) << " " << colour(k.color) << " " << title_of(k.title);
+
+  std::ostringstream gp;
   gp << "# Rendered by mrac; run `gnuplot " << spec.name << ".gp` in this folder to redraw.\n"
      << "set datafile separator ','\nset key autotitle columnhead\nset grid\n"
-     << "set title " << quoted(spec.title) << "\nset xlabel " << quoted(spec.xlabel) << "\nset ylabel "
-     << quoted(spec.ylabel) << "\n";
-  for (const char* term : {"pngcairo noenhanced size 900,540 font ',10'", "svg noenhanced size 900,540"}) {
+     << (spec.key == KeyPlacement::below ? "set key below center horizontal maxrows 4\n"
+                                         : "set key outside right top vertical Left reverse\n")
+     << (spec.log_y ? "set logscale y\n" : "") << "set title " << quoted(spec.title) << "\nset xlabel "
+     << quoted(spec.xlabel) << "\nset ylabel " << quoted(spec.ylabel) << "\n"
+     << head.str() << data.str();
+  for (const char* term : {"pngcairo noenhanced size 1000,560 font ',10'", "svg noenhanced size 1000,560"}) {
     const std::string ext = std::string(term).rfind("png", 0) == 0 ? "png" : "svg";
     gp << "set terminal " << term << "\nset output " << quoted(spec.name + "." + ext) << "\n"
        << plot.str() << "\nunset output\n";
   }
+  return gp.str();
+}
+
+bool render_plot(const std::filesystem::path& dir, const PlotSpec& spec) {
+  if (!gnuplot_available()) return false;
+  const std::string script = plot_script(dir, spec);
+  std::ofstream gp(dir / (spec.name + ".gp"));
+  gp << script;
   gp.close();
-  const std::string cmd = "cd " + quoted(dir.string()) + " && gnuplot " + quoted(spec.name + ".gp") + " 2>/dev/null";
+  const std::string cmd = "cd " + shell_quoted(dir.string()) + " && gnuplot " + shell_quoted(spec.name + ".gp") + " 2>/dev/null";
   return std::system(cmd.c_str()) == 0;
 }
 

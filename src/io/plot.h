@@ -8,20 +8,54 @@
 
 namespace mrac {
 
+enum class Dash { solid, dashed, dotted };
+
+// Colours: 0 is automatic (a series takes the next palette colour in order of the uncoloured
+// series; a line is dark grey); k >= 1 is palette colour k (8 colours, repeating), so a series
+// and its true value or its limits can be paired by giving them the same k.
 struct PlotSeries {
-  std::string file;      // CSV with a header line
+  std::string file;      // CSV with a header line; empty: the inline points x, y below
   std::string x_column;  // column names (resolved to indices when the script is written)
   std::string y_column;
-  std::string title;
+  std::string title;     // key entry; empty: none
+  int color = 0;
+  Dash dash = Dash::solid;
+  bool points = false;   // drawn as dots, not joined (samples such as optimizer evaluations)
+  std::vector<double> x = {}, y = {};  // inline data (file empty), written into the script as a data block
+  double y_scale = 1;        // the curve drawn is y_scale * y (a file's column; normalized plots)
 };
+
+// A line across the whole plot: horizontal at y = value (hlines) or vertical at x = value (vlines).
+struct PlotLine {
+  double value = 0;
+  std::string label;     // key entry; empty: none
+  int color = 0;
+  Dash dash = Dash::dashed;
+};
+
+// A key entry that belongs to no curve (to say what a line style means: "dashed: true value").
+struct KeyEntry {
+  std::string title;
+  int color = 0;
+  Dash dash = Dash::solid;
+};
+
+enum class KeyPlacement { outside, below };  // right of the plot area, or under it: never over curves
 
 struct PlotSpec {
   std::string name;      // output base name: <name>.png, <name>.svg, <name>.gp
   std::string title, xlabel, ylabel;
   std::vector<PlotSeries> series;
+  std::vector<PlotLine> hlines = {}, vlines = {};
+  std::vector<KeyEntry> key_entries = {};  // after the curves' entries
+  KeyPlacement key = KeyPlacement::outside;
+  bool log_y = false;
 };
 
 bool gnuplot_available();
+
+// The gnuplot script render_plot writes (CSV files are read from `dir` for their column indices).
+std::string plot_script(const std::filesystem::path& dir, const PlotSpec& spec);
 
 // Writes <dir>/<name>.gp and renders PNG and SVG. Returns false (and renders nothing) when
 // gnuplot is missing; the data files are written by the caller either way.

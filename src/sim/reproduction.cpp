@@ -64,11 +64,25 @@ ReproductionSummary reproduce_paper(const std::filesystem::path& data_dir, const
     estimates << "| " << ex.label << " | " << vector_text(r.final_theta_hat) << " | " << vector_text(design.robot.theta)
               << " |\n";
     PlotSpec err{ex.error_figure, std::string("Tracking error, ") + ex.label, "t [s]", "e [rad]", {}};
-    PlotSpec th{ex.theta_figure, std::string("Parameter estimates, ") + ex.label, "t [s]", "theta_hat", {}};
+    // The estimates beside the true values (dashed, same colour), in their units; the bounds
+    // and the torques are in the experiment's own folder (simulate's plots).
+    PlotSpec th{ex.theta_figure,
+                std::string("Parameter estimates, ") + ex.label + "\nprojection bounds and torques: " + ex.name +
+                    "/theta_hat.png, " + ex.name + "/torque_<i>.png",
+                "t [s]", "theta [kg m^2: theta1..theta3; kg m: theta4, theta5]", {}};
     for (int i = 1; i <= 2; ++i)
       err.series.push_back({std::string(ex.name) + "/log.csv", "t", "e" + std::to_string(i), "joint " + std::to_string(i)});
-    for (int j = 1; j <= 5; ++j)
-      th.series.push_back({std::string(ex.name) + "/log.csv", "t", "theta_hat" + std::to_string(j), "theta" + std::to_string(j)});
+    std::vector<bool> adapted(5, design.controller.type != "hajjir_schwartz");
+    for (int j : design.controller.hajjir_schwartz.adapted)
+      if (design.controller.type == "hajjir_schwartz" && j >= 0 && j < 5) adapted[static_cast<std::size_t>(j)] = true;
+    for (int j = 1; j <= 5; ++j) {
+      th.series.push_back({std::string(ex.name) + "/log.csv", "t", "theta_hat" + std::to_string(j),
+                           "theta" + std::to_string(j) + (j <= 3 ? " [kg m^2]" : " [kg m]") +
+                               (adapted[static_cast<std::size_t>(j - 1)] ? "" : ", not adapted"),
+                           j});
+      th.hlines.push_back({design.robot.theta[j - 1], "", j, Dash::dashed});
+    }
+    th.key_entries.push_back({"dashed: true value", 0, Dash::dashed});
     summary.plots = render_plot(staged.staging(), err) && render_plot(staged.staging(), th);
     ++index;
   }

@@ -1,9 +1,12 @@
 #include "tune/tune_command.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
@@ -33,6 +36,56 @@ Json metrics_json(const Evaluation& ev) {
                    {"joints", joints}});
   }
   return out;
+}
+
+// A tuned variable within this share of its search range (in the search's own scale, log or
+// linear) from a bound counts as on it.
+constexpr double kOnBoundShare = 0.01;
+
+// The tuned design's scenarios whose joints sit at a torque limit much of the time: the cost
+// then rates a saturated loop, and a lower cost may come from saturating differently.
+template <class Flag>
+void saturation_flags(const Evaluation& ev, const std::string& set, const Flag& flag) {
+  for (const auto& s : ev.scenarios)
+    for (std::size_t j = 0; j < s.result.joints.size(); ++j)
+      if (s.result.joints[j].saturated_fraction > kSaturatedShareReported)
+        flag("with the tuned design, joint " + std::to_string(j + 1) + " is at its torque limit " +
+             std::to_string(static_cast<int>(std::lround(100 * s.result.joints[j].saturated_fraction))) +
+             " % of " + set + " scenario \"" + s.name +
+             "\": the cost rates a saturated loop (raise the limit, ask for less, or see "
+             "controller.saturation_adaptation)");
+}
+
+// Every evaluation's cost (dots) and the best so far, a vertical line at the evaluation where
+// the global stage ended (the local one starts after it); log scale when the costs span more
+// than a decade (a divergence penalty is orders of magnitude above the rest).
+PlotSpec cost_history_plot(const OptimizationResult& opt) {
+  PlotSpec p{"cost_history", "", "evaluation", "cost",
+             {{"cost_history.csv", "evaluation", "cost", "cost of the evaluation", 1},
+              {"cost_history.csv", "evaluation", "best_cost", "best so far", 2}}};
+  p.series[0].points = true;
+  p.key = KeyPlacement::below;
+  double lo = std::numeric_limits<double>::infinity(), hi = 0;
+  int first[2] = {0, 0}, last[2] = {0, 0};  // global, local
+  for (const HistoryEntry& h : opt.history) {
+    lo = std::min({lo, h.cost, h.best_cost});
+    hi = std::max({hi, h.cost, h.best_cost});
+    for (int k = 0; k < 2; ++k)
+      if (h.stage == (k ? "local" : "global")) {
+        if (!first[k]) first[k] = h.evaluation;
+        last[k] = h.evaluation;
+      }
+  }
+  p.log_y = lo > 0 && hi > 30 * lo;
+  p.title = "Tuning cost per evaluation: 1 the start";
+  for (int k = 0; k < 2; ++k)
+    for (const StageResult& s : opt.stages)
+      if (s.stage == (k ? "local" : "global") && first[k])
+        p.title += std::string(", ") + (k ? "local " : "global ") + s.algorithm + " " + std::to_string(first[k]) + "-" +
+                   std::to_string(last[k]);
+  if (p.log_y) p.title += " (log scale)";
+  if (last[0] > 0) p.vlines.push_back({static_cast<double>(last[0]), "end of the global stage", 0, Dash::dashed});
+  return p;
 }
 
 void write_error_log(const Design& d, const std::filesystem::path& file) {
@@ -73,6 +126,13 @@ TuneSummary run_tune_command(const std::string& design_path, const std::string& 
   const Evaluation held_after = problem.evaluate(x1, spec.held_out, spec.threads);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
+  const std::vector<double> u1 = problem.to_unit(x1);
+  Json flags = Json::array();
+  const auto flag = [&](const std::string& text) {
+    flags.push_back(text);
+    warn("tune: " + text);
+  };
+
   StagedDirectory dir(out_dir);
   const std::string tuned_text = problem.design_text(x1);
   std::ofstream(dir.file("tuned.json")) << tuned_text << "\n";
@@ -80,9 +140,16 @@ TuneSummary run_tune_command(const std::string& design_path, const std::string& 
   Json vars = Json::array();
   for (std::size_t i = 0; i < x1.size(); ++i) {
     const TuneVariable& v = spec.variables[i];
+    const char* bound = u1[i] <= kOnBoundShare ? "lower" : u1[i] >= 1 - kOnBoundShare ? "upper" : nullptr;
     vars.push_back({{"name", v.name}, {"path", v.path}, {"lower", v.lower}, {"upper", v.upper}, {"log", v.log},
-                    {"initial", x0[i]}, {"tuned", x1[i]}});
+                    {"initial", x0[i]}, {"tuned", x1[i]}, {"on_bound", bound ? Json(bound) : Json(nullptr)}});
+    if (bound)
+      flag(v.name + " (" + v.path + ") ended on its " + bound + " bound (" +
+           format_number(std::string(bound) == "lower" ? v.lower : v.upper) +
+           "): the optimum may lie beyond it; widen the bound and tune again");
   }
+  saturation_flags(after, "tuning", flag);
+  saturation_flags(held_after, "held-out", flag);
   Json stages = Json::array();
   for (const auto& s : opt.stages)
     stages.push_back({{"stage", s.stage}, {"algorithm", s.algorithm}, {"termination", s.termination},
@@ -97,6 +164,7 @@ TuneSummary run_tune_command(const std::string& design_path, const std::string& 
                  {"held_out_initial_cost", held_before.cost},
                  {"held_out_final_cost", held_after.cost},
                  {"variables", vars},
+                 {"flags", flags},
                  {"tuning_scenarios", {{"before", metrics_json(before)}, {"after", metrics_json(after)}}},
                  {"held_out_scenarios", {{"before", metrics_json(held_before)}, {"after", metrics_json(held_after)}}}};
   std::ofstream(dir.file("report.json")) << report.dump(2) << "\n";
@@ -114,13 +182,13 @@ TuneSummary run_tune_command(const std::string& design_path, const std::string& 
   write_error_log(d_before, dir.file("before.csv"));
   write_error_log(d_after, dir.file("after.csv"));
   if (gnuplot_available()) {
-    render_plot(dir.staging(), {"cost_history", "Tuning cost", "evaluation", "cost",
-                                {{"cost_history.csv", "evaluation", "cost", "cost"},
-                                 {"cost_history.csv", "evaluation", "best_cost", "best so far"}}});
-    PlotSpec err{"tracking_error", "Tracking error before and after tuning (design scenario)", "t [s]", "e [rad]", {}};
+    render_plot(dir.staging(), cost_history_plot(opt));
+    // Per joint one colour: before dashed, after solid.
+    PlotSpec err{"tracking_error", "Tracking error before (dashed) and after (solid) tuning, design scenario", "t [s]",
+                 "e [rad]", {}};
     for (int i = 1; i <= design.robot.joints; ++i) {
-      err.series.push_back({"before.csv", "t", "e" + std::to_string(i), "before, joint " + std::to_string(i)});
-      err.series.push_back({"after.csv", "t", "e" + std::to_string(i), "after, joint " + std::to_string(i)});
+      err.series.push_back({"before.csv", "t", "e" + std::to_string(i), "before, joint " + std::to_string(i), i, Dash::dashed});
+      err.series.push_back({"after.csv", "t", "e" + std::to_string(i), "after, joint " + std::to_string(i), i});
     }
     render_plot(dir.staging(), err);
   } else if (!quiet) {

@@ -1,0 +1,4 @@
+# Plots: PlotSpec's gnuplot scripts, and what simulate and tune draw (issue 13).
+target_sources(mrac_tests PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/io/plot_test.cpp
+)
