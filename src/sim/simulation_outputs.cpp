@@ -66,9 +66,6 @@ std::string metrics_to_json(const Design& design, const SimulationResult& r) { r
 
 namespace {
 
-// Above this share of the run at a torque limit a joint is reported: the controller's design
-// (and the adaptation law, which assumes the computed torque is applied) no longer holds.
-constexpr double kSaturationWarning = 0.05;
 
 std::string format_fixed(double x, int digits) {
   std::ostringstream os;
@@ -336,11 +333,16 @@ SimulationResult simulate_into(const Design& design, const std::filesystem::path
   SimulationResult result = simulate(design, [&](const std::vector<double>& row) { log.row(row.data(), row.size()); });
   log.close();
   for (std::size_t j = 0; j < result.joints.size(); ++j)
-    if (result.joints[j].saturated_fraction > kSaturationWarning) {
+    if (result.joints[j].saturated_fraction > kSaturatedShareReported) {
       warnings.push_back("joint " + std::to_string(j + 1) + " was at its torque limit " +
                          format_fixed(100 * result.joints[j].saturated_fraction, 0) +
                          " % of the run (saturated_fraction in metrics.json): the tracking and adaptation figures "
-                         "describe a saturated loop, not the designed one");
+                         "describe a saturated loop, not the designed one" +
+                         std::string(design.controller.type == "mrac" &&
+                                             design.controller.mrac.saturation == SaturationAdaptation::computed
+                                         ? "; the paper's adaptation law can wind up under saturation: see "
+                                           "controller.saturation_adaptation"
+                                         : ""));
       warn(warnings.back());
     }
   result.warnings = warnings;
