@@ -25,6 +25,8 @@ add_library(mrac_toolkit
   src/io/output_dir.cpp
   src/robot/two_link_planar.cpp
   src/control/mrac_controller.cpp
+  src/control/discrete_mrac.cpp
+  src/control/discretization.cpp
   src/control/baseline_controllers.cpp
   src/sim/reference_signal.cpp
   src/sim/simulator.cpp

@@ -772,6 +772,20 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
     require(s.duration / s.sampling_period <= 1e7, x->path(),
             "gives more than 1e7 controller samples over the duration (got " + format_number(s.sampling_period) + " s)");
   }
+  if (auto dz = r.find("discretization")) {
+    const std::string m = dz->string();
+    require(m == "zoh" || m == "tustin" || m == "none", dz->path(),
+            "must be \"zoh\" (exact for held inputs), \"tustin\" (bilinear) or \"none\" (the continuous "
+            "controller integrated between samples)");
+    if (m != "none") {
+      require(s.sampling_period > 0, dz->path(), "needs scenario.sampling_period (the discrete controller's period)");
+      require(!controller || controller->type != "hajjir_schwartz", dz->path(),
+              "is available for the MRAC and computed torque; the Hajjir-Schwartz baseline runs as \"none\"");
+      s.discretization = m == "zoh" ? Discretization::zoh : Discretization::tustin;
+    }
+  } else {
+    r.record("discretization", "none");
+  }
   s.quantization = per_joint(r, "quantization", n, 0.0);
   warn_if_beyond(s.quantization, kQuantizationWarning, r.child_path("quantization"), "rad",
                  "bits or encoder counts? (the resolution in rad, e.g. 2 pi / 2^bits)");

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "control/discretization.h"
 #include "robot/robot_spec.h"
 #include "common/transfer_function.h"
 
@@ -106,6 +107,10 @@ struct ScenarioSpec {
   double dt = 1e-3;                     // [s] rk4 step; dopri5 initial step
   double output_interval = 0.01;        // [s]
   double sampling_period = 0;           // [s] 0: continuous-time controller
+  // With a sampling period: the discrete-time controller (its linear parts discretized so, its
+  // state updated once per sample), or none: the continuous controller integrated between
+  // samples with its inputs held (the hybrid mode, kept for comparison).
+  std::optional<Discretization> discretization;
   Eigen::VectorXd quantization;         // encoder resolution per joint [rad], 0: none
   Eigen::VectorXd noise_std;            // position noise per joint [rad], 0: none
   unsigned long long seed = 1;

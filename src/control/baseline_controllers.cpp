@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "common/error.h"
+#include "control/discrete_mrac.h"
 #include "control/mrac_controller.h"
 #include "control/projection.h"
 #include "synth/design_synthesis.h"
@@ -93,6 +94,10 @@ std::unique_ptr<Controller> make_controller(const Design& design, const RobotMod
     if (c.mrac.L1.size() != model.dof())
       fail(where + ".observer", "is required for simulation (mrac synth does not use it): {\"L1\": ..., \"L2\": ...} "
                                 "or {\"bandwidth\": ..., \"damping\": ...}");
+    if (design.scenario.discretization)
+      return std::make_unique<DiscreteMracController>(model, c.mrac, synthesize_design(design), theta0,
+                                                      design.scenario.torque_limit, design.scenario.sampling_period,
+                                                      *design.scenario.discretization);
     return std::make_unique<MracController>(model, c.mrac, synthesize_design(design), theta0,
                                             design.scenario.torque_limit);
   }

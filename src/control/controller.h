@@ -34,6 +34,11 @@ class Controller {
   virtual void theta_hat(const double* x, Eigen::VectorXd& out) const = 0;
   // Velocity the controller uses [rad/s] (observer estimate, or the true velocity).
   virtual void velocity_estimate(const ControlInput& in, const double* x, Eigen::VectorXd& out) const = 0;
+  // A discrete-time controller's state changes at samples only: update() computes the torque
+  // from the sample at in.t and advances x to the next sample; between samples evaluate()
+  // returns that torque with dx = 0. Continuous controllers keep the defaults.
+  virtual bool discrete() const { return false; }
+  virtual void update(const ControlInput&, double*, Eigen::VectorXd&) {}
 };
 
 // Builds the controller a design describes, for the robot model and its true theta.

@@ -108,7 +108,7 @@ class ClosedLoop {
   // Called before integrating [t0, t1]: the pieces of piecewise signals are those of the
   // segment's inside, so a jump at t0 or t1 never leaks into it; plant parameters and sampled
   // values are frozen for the segment.
-  void begin_segment(const State& x, double t0, double t1) {
+  void begin_segment(State& x, double t0, double t1) {
     segment_mid_ = 0.5 * (t0 + t1);
     if (s_.payload_time >= 0 && t0 >= s_.payload_time && !payload_applied_) {
       theta_plant_ = d_.robot.theta + s_.payload_delta_theta;
@@ -170,7 +170,7 @@ class ClosedLoop {
     return std::abs(t - k * s_.sampling_period) <= 1e-9 * std::max(1.0, t);
   }
 
-  void sample(const State& x, double t) {
+  void sample(State& x, double t) {
     for (int i = 0; i < n_; ++i) {
       double y = x[static_cast<std::size_t>(i)];
       if (s_.noise_std[i] > 0) y += std::normal_distribution<double>(0.0, s_.noise_std[i])(rng_);
@@ -181,7 +181,8 @@ class ClosedLoop {
     in_.t = t;
     in_.q = y_held_;
     for (int i = 0; i < n_; ++i) in_.qdot[i] = x[static_cast<std::size_t>(n_ + i)];
-    controller_->evaluate(in_, x.data() + ctrl_offset_, scratch_dx(), u_held_);
+    if (controller_->discrete()) controller_->update(in_, x.data() + ctrl_offset_, u_held_);
+    else controller_->evaluate(in_, x.data() + ctrl_offset_, scratch_dx(), u_held_);
   }
 
   // Where the controller's state derivative goes when only its torque is wanted.

@@ -95,3 +95,29 @@ TEST(SimAllocation, ChainRunsDoNotAllocatePerStep) {
 
 }  // namespace
 }  // namespace mrac
+
+namespace mrac {
+namespace {
+
+TEST(SimAllocation, DiscreteControllerDoesNotAllocatePerSample) {
+  // The discrete-time MRAC (update once per sample, with the saturation remedy that solves with
+  // D_hat) on issue 13's case: 2000 against 4000 samples.
+  for (const char* remedy : {"computed", "applied"}) {
+    auto count = [&](double duration) {
+      Design d = load_design(testing::source_path("data/examples/saturation/arm_4kg_step.json"));
+      d.scenario.duration = duration;
+      d.scenario.payload_time = -1;
+      d.scenario.output_interval = 0.01;
+      d.scenario.discretization = Discretization::zoh;
+      d.controller.mrac.saturation = std::string(remedy) == "applied" ? SaturationAdaptation::applied
+                                                                        : SaturationAdaptation::computed;
+      const long before = g_allocations.load();
+      simulate(d);
+      return g_allocations.load() - before;
+    };
+    EXPECT_EQ(count(4.0), count(2.0)) << remedy;
+  }
+}
+
+}  // namespace
+}  // namespace mrac

@@ -10,4 +10,5 @@ target_sources(mrac_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/trajectory_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/feasibility_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/guardrails_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sim/discrete_controller_test.cpp
 )

@@ -1,0 +1,125 @@
+// The discrete-time MRAC (issue 11): the discretizations against closed forms, convergence to
+// the continuous controller as the sample period goes to zero (with the measured order), and
+// the projection holding at every sample.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "config/design.h"
+#include "control/discretization.h"
+#include "sim/simulator.h"
+#include "test_util.h"
+
+namespace mrac::testing {
+namespace {
+
+using Json = nlohmann::json;
+
+// Closed forms of a handful of exponentials and products of O(1) numbers.
+constexpr double kClosedForm = 1e-13;
+
+TEST(Discretization, ZohOfAFirstOrderLagAndADoubleIntegratorAreTheClosedForms) {
+  const double lambda = 10, l = 2, T = 1e-3;
+  DiscreteLinear d = discretize(Eigen::MatrixXd::Constant(1, 1, -lambda), Eigen::MatrixXd::Constant(1, 1, l), T,
+                                Discretization::zoh);
+  EXPECT_NEAR(d.Phi(0, 0), std::exp(-lambda * T), kClosedForm);
+  EXPECT_NEAR(d.Gamma(0, 0), l * (1 - std::exp(-lambda * T)) / lambda, kClosedForm);
+  Eigen::Matrix2d A;
+  A << 0, 1, 0, 0;
+  const Eigen::Vector2d B(0, 1);
+  d = discretize(A, B, 0.1, Discretization::zoh);
+  Eigen::Matrix2d Phi;
+  Phi << 1, 0.1, 0, 1;
+  EXPECT_TRUE(matrices_near(d.Phi, Phi, kClosedForm));
+  EXPECT_TRUE(matrices_near(d.Gamma, Eigen::Vector2d(0.005, 0.1), kClosedForm));
+}
+
+TEST(Discretization, TustinOfAFirstOrderLagIsTheBilinearMap) {
+  const double lambda = 10, l = 2, T = 1e-2;
+  const DiscreteLinear d = discretize(Eigen::MatrixXd::Constant(1, 1, -lambda), Eigen::MatrixXd::Constant(1, 1, l), T,
+                                      Discretization::tustin);
+  EXPECT_NEAR(d.Phi(0, 0), (1 - lambda * T / 2) / (1 + lambda * T / 2), kClosedForm);
+  EXPECT_NEAR(d.Gamma(0, 0), l * T / (1 + lambda * T / 2), kClosedForm);
+}
+
+// The paper's run sampled at T with the discrete controller, against the continuous
+// controller: the largest difference of q over the run (output grid 10 ms).
+double distance_to_continuous(double T, const std::string& method, std::vector<std::vector<double>>& continuous) {
+  Json j = Json::parse(read_text(source_path("data/paper/mrac.json")));
+  j["scenario"]["output_interval"] = 0.01;
+  if (continuous.empty()) {
+    simulate(parse_design(j.dump(), "continuous.json"), [&](const std::vector<double>& row) { continuous.push_back(row); });
+  }
+  j["scenario"]["sampling_period"] = T;
+  j["scenario"]["discretization"] = method;
+  std::vector<std::vector<double>> sampled;
+  const SimulationResult r =
+      simulate(parse_design(j.dump(), "discrete.json"), [&](const std::vector<double>& row) { sampled.push_back(row); });
+  EXPECT_FALSE(r.diverged);
+  EXPECT_EQ(sampled.size(), continuous.size());
+  double worst = 0;
+  for (std::size_t k = 0; k < std::min(sampled.size(), continuous.size()); ++k)
+    for (int c : {3, 4})  // q1, q2 (after t, r1, r2)
+      worst = std::max(worst, std::abs(sampled[k][static_cast<std::size_t>(c)] - continuous[k][static_cast<std::size_t>(c)]));
+  return worst;
+}
+
+constexpr double kErrorConstant = 15;  // [rad/s]: distance / T at the finest period, measured 11.3
+
+TEST(DiscreteMrac, ConvergesToTheContinuousControllerAtFirstOrder) {
+  // Inputs held over a period and one Euler step of the adaptation per sample: an O(T) method.
+  // Each halving of T must roughly halve the distance: the measured order within [0.8, 1.3].
+  for (const char* method : {"zoh", "tustin"}) {
+    std::vector<std::vector<double>> continuous;
+    const double periods[] = {4e-3, 2e-3, 1e-3, 5e-4};
+    double previous = 0;
+    for (double T : periods) {
+      const double d = distance_to_continuous(T, method, continuous);
+      std::printf("%s T = %.1e s: max |q - q_continuous| = %.3e rad", method, T, d);
+      if (previous > 0) {
+        const double order = std::log2(previous / d);
+        std::printf(", order %.2f", order);
+        EXPECT_GT(order, 0.8) << method << " T = " << T;
+        EXPECT_LT(order, 1.3) << method << " T = " << T;
+      }
+      std::printf("\n");
+      previous = d;
+    }
+    // The error constant: max |q - q_continuous| / T measured 11-13 rad/s (ZOH) and 11 (Tustin).
+    EXPECT_LT(previous / periods[3], kErrorConstant) << method;
+  }
+}
+
+TEST(DiscreteMrac, EstimatesStayInsideTheProjectionAtEverySample) {
+  // The paper's arm with a large gain and narrow bounds, so that the box binds, and the
+  // physical projection on: every logged sample (output grid = sampling period) must lie in
+  // [a - delta, b + delta] exactly and keep theta1 theta2 - theta3^2 >= inertia_det_min.
+  Json j = Json::parse(read_text(source_path("data/paper/mrac.json")));
+  j["controller"]["gamma"] = 5;
+  j["controller"]["projection"] = {{"bounds_scale", {0.8, 1.2}}, {"delta", 0.05}};
+  j["scenario"]["sampling_period"] = 2e-3;
+  j["scenario"]["output_interval"] = 2e-3;
+  j["scenario"]["discretization"] = "zoh";
+  const Design d = parse_design(j.dump(), "narrow.json");
+  const ProjectionSpec& pr = d.controller.mrac.projection;
+  ASSERT_TRUE(pr.positive_definite_inertia);
+  const std::size_t first = log_columns(d).size() - 5;
+  int at_edge = 0;
+  double worst_det = INFINITY;
+  simulate(d, [&](const std::vector<double>& row) {
+    for (int i = 0; i < 5; ++i) {
+      const double th = row[first + static_cast<std::size_t>(i)];
+      EXPECT_GE(th, pr.lower[i] - pr.delta[i]);
+      EXPECT_LE(th, pr.upper[i] + pr.delta[i]);
+      at_edge += th == pr.lower[i] - pr.delta[i] || th == pr.upper[i] + pr.delta[i];
+    }
+    const double* t = &row[first];
+    worst_det = std::min(worst_det, t[0] * t[1] - t[2] * t[2]);
+  });
+  EXPECT_GT(at_edge, 0) << "the bounds must bind for this test to mean anything";
+  EXPECT_GE(worst_det, pr.inertia_det_min);
+}
+
+}  // namespace
+}  // namespace mrac::testing
