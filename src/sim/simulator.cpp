@@ -78,7 +78,10 @@ class ClosedLoop {
       ref_states_ += refs_.back().order;
     }
     ctrl_offset_ = 2 * n_ + ref_states_;
-    dim_ = ctrl_offset_ + controller_->num_states();
+    // A discrete controller's state changes at samples only: it is kept out of the integrated
+    // state, so that between samples only the plant (and the reference model) is integrated.
+    if (controller_->discrete()) discrete_state_.assign(static_cast<std::size_t>(controller_->num_states()), 0.0);
+    dim_ = ctrl_offset_ + (controller_->discrete() ? 0 : controller_->num_states());
     for (auto* v : {&in_.q, &in_.qdot, &in_.r, &in_.qd, &in_.qd_dot, &in_.qd_ddot, &u_, &u_applied_, &u_held_,
                     &y_held_, &q_, &qdot_, &rhs_, &g_, &vel_})
       v->setZero(n_);
@@ -95,13 +98,13 @@ class ClosedLoop {
   long rhs_count() const { return rhs_count_; }
   const Eigen::VectorXd& applied_torque() const { return u_applied_; }
 
-  State initial_state() const {
+  State initial_state() {
     State x(static_cast<std::size_t>(dim_), 0.0);
     for (int i = 0; i < n_; ++i) {
       x[static_cast<std::size_t>(i)] = s_.q0[i];
       x[static_cast<std::size_t>(n_ + i)] = s_.qdot0[i];
     }
-    controller_->initial_state(x.data() + ctrl_offset_);
+    controller_->initial_state(controller_->discrete() ? discrete_state_.data() : x.data() + ctrl_offset_);
     return x;
   }
 
@@ -138,8 +141,12 @@ class ClosedLoop {
     } else {
       for (int i = 0; i < n_; ++i) in_.q[i] = quantize(q_[i], s_.quantization[i]);
     }
-    double* dctrl = dx ? dx + ctrl_offset_ : scratch_dx();
-    controller_->evaluate(in_, x + ctrl_offset_, dctrl, u_);
+    if (controller_->discrete()) {
+      u_ = u_held_;  // no controller state in the integration: nothing to evaluate
+    } else {
+      double* dctrl = dx ? dx + ctrl_offset_ : scratch_dx();
+      controller_->evaluate(in_, x + ctrl_offset_, dctrl, u_);
+    }
     u_applied_ = s_.sampling_period > 0 ? u_held_ : u_;
     saturate(u_applied_);
     if (!dx) return;
@@ -162,6 +169,10 @@ class ClosedLoop {
   }
 
   const ControlInput& input() const { return in_; }
+  // The controller's state: inside the integrated state x, or a discrete controller's own.
+  const double* controller_state(const State& x) const {
+    return controller_->discrete() ? discrete_state_.data() : x.data() + ctrl_offset_;
+  }
   void set_budget(long budget) { rhs_budget_ = budget; }
 
  private:
@@ -181,7 +192,7 @@ class ClosedLoop {
     in_.t = t;
     in_.q = y_held_;
     for (int i = 0; i < n_; ++i) in_.qdot[i] = x[static_cast<std::size_t>(n_ + i)];
-    if (controller_->discrete()) controller_->update(in_, x.data() + ctrl_offset_, u_held_);
+    if (controller_->discrete()) controller_->update(in_, discrete_state_.data(), u_held_);
     else controller_->evaluate(in_, x.data() + ctrl_offset_, scratch_dx(), u_held_);
   }
 
@@ -225,6 +236,7 @@ class ClosedLoop {
   std::unique_ptr<RobotModel> model_;
   std::unique_ptr<Controller> controller_;
   int n_ = 0, ref_states_ = 0, ctrl_offset_ = 0, dim_ = 0;
+  std::vector<double> discrete_state_;  // a discrete controller's state (after its last update)
   const TrajectorySpec* traj_ = nullptr;  // scenario.trajectory, or null: q_d = W_m r
   std::vector<ReferenceModel> refs_;
   std::vector<int> ref_offset_;
@@ -436,7 +448,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     loop.evaluate(xs.data(), nullptr, t);
     const ControlInput& in = loop.input();
     const Eigen::VectorXd& u = loop.applied_torque();
-    ctrl.velocity_estimate(in, xs.data() + (xs.size() - static_cast<std::size_t>(ctrl.num_states())), vel);
+    ctrl.velocity_estimate(in, loop.controller_state(xs), vel);
     std::size_t c = 0;
     row[c++] = t;
     for (int i = 0; i < n; ++i) row[c++] = in.r[i];
@@ -446,7 +458,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     for (int i = 0; i < n; ++i) row[c++] = e[i] = xs[static_cast<std::size_t>(i)] - in.qd[i];
     for (int i = 0; i < n; ++i) row[c++] = u[i];
     for (int i = 0; i < n; ++i) row[c++] = vel[i];
-    ctrl.theta_hat(xs.data() + (xs.size() - static_cast<std::size_t>(ctrl.num_states())), th);
+    ctrl.theta_hat(loop.controller_state(xs), th);
     for (Eigen::Index j = 0; j < th.size(); ++j) row[c++] = th[j];
     if (log_noise) {
       for (int i = 0; i < n; ++i) row[c++] = xs[static_cast<std::size_t>(i)] + (s.log_noise_q > 0 ? q_noise(log_rng) : 0.0);
@@ -511,7 +523,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
   result.final_theta_hat = th;
   result.rhs_evaluations = loop.rhs_count();
   result.output_rows = metrics.count();
-  if (result.output_rows == 0) ctrl.theta_hat(x.data() + (x.size() - static_cast<std::size_t>(ctrl.num_states())), result.final_theta_hat);
+  if (result.output_rows == 0) ctrl.theta_hat(loop.controller_state(x), result.final_theta_hat);
   return result;
 }
 
