@@ -16,6 +16,20 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(Boost 1.74 REQUIRED)           # Boost.Odeint is header-only
 find_package(CLI11 REQUIRED)
 
+# The embeddable runtime: the discrete-time MRAC a robot's control loop runs, with the robot
+# models it needs; Eigen only (docs/runtime.md).
+add_library(mrac_runtime
+  src/runtime/runtime.cpp
+  src/control/discrete_mrac.cpp
+  src/control/discretization.cpp
+  src/robot/two_link_planar.cpp
+)
+add_library(mrac::runtime ALIAS mrac_runtime)
+target_include_directories(mrac_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+                                              $<INSTALL_INTERFACE:include/mrac>)
+target_link_libraries(mrac_runtime PUBLIC Eigen3::Eigen)
+target_compile_options(mrac_runtime PRIVATE -Wall -Wextra -Wpedantic)
+
 add_library(mrac_toolkit
   src/common/error.cpp
   src/config/json_reader.cpp
@@ -23,10 +37,8 @@ add_library(mrac_toolkit
   src/config/chain_section.cpp
   src/io/csv.cpp
   src/io/output_dir.cpp
-  src/robot/two_link_planar.cpp
+  src/robot/robot_model_factory.cpp
   src/control/mrac_controller.cpp
-  src/control/discrete_mrac.cpp
-  src/control/discretization.cpp
   src/control/baseline_controllers.cpp
   src/sim/reference_signal.cpp
   src/sim/simulator.cpp
@@ -38,6 +50,7 @@ add_library(mrac_toolkit
   src/synth/synthesis_json.cpp
   src/synth/design_synthesis.cpp
   src/inspect/model_command.cpp
+  src/export/export_command.cpp
 )
 add_library(mrac::toolkit ALIAS mrac_toolkit)
 # Stages with heavy dependencies add their sources from their own folder, so that only the files
@@ -47,11 +60,15 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/src/tune/sources.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/src/robot/sources.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/src/excite/sources.cmake)
 target_include_directories(mrac_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(mrac_toolkit PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json Boost::headers)
+target_link_libraries(mrac_toolkit PUBLIC mrac::runtime Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json Boost::headers)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
 target_compile_options(mrac_toolkit PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 target_compile_definitions(mrac_toolkit PUBLIC MRAC_VERSION="${PROJECT_VERSION}"
   MRAC_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# The runtime's example program: a control loop that links mrac::runtime only.
+add_executable(runtime_loop examples/runtime_loop.cpp)
+target_link_libraries(runtime_loop PRIVATE mrac::runtime)
 
 add_executable(mrac apps/mrac.cpp)
 target_link_libraries(mrac PRIVATE mrac::toolkit CLI11::CLI11 nlohmann_json::nlohmann_json)

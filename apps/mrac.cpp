@@ -1,4 +1,4 @@
-// The `mrac` command line: synth, simulate, reproduce, tune, identify, excite, model. See docs/cli.md.
+// The `mrac` command line: synth, simulate, reproduce, tune, identify, excite, export, model. See docs/cli.md.
 // Exit status: 0 success, 2 bad input (message on stderr, nothing written), 1 internal error.
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -9,6 +9,7 @@
 #include "config/design.h"
 #include "config/json_reader.h"
 #include "excite/excite_command.h"
+#include "export/export_command.h"
 #include "identify/identify_command.h"
 #include "inspect/model_command.h"
 #include "io/output_dir.h"
@@ -152,6 +153,14 @@ int main(int argc, char** argv) {
                  "excitation.json (coefficients, criterion, predicted std, margins), report.md, config.json,\n"
                  "log_<k>_<name>.csv for each identify log, and plots. Schema: docs/excitation.md.");
 
+  std::string exp_design, exp_out;
+  auto* exporter = app.add_subcommand("export", "Write what the embeddable runtime needs to run the design's MRAC");
+  exporter->add_option("design", exp_design, "Design file (or tuned.json) with robot, controller and a sampled scenario")
+      ->required();
+  exporter->add_option("--out", exp_out, "Output folder (replaced atomically at the end)")->required();
+  exporter->footer("Writes runtime.txt (read by mrac::read_runtime_parameters, the runtime's loader) and\n"
+                   "config.json. Format and example program: docs/runtime.md.");
+
   std::string model_design, model_states, model_out;
   auto* model = app.add_subcommand("model", "Print a design's robot model; evaluate its dynamics on a CSV of states");
   model->add_option("design", model_design, "Design file with a robot section")->required();
@@ -169,7 +178,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& [cmd, folder] : {std::pair{simulate, &sim_out}, {reproduce, &repro_out}, {tune, &tune_out}, {identify, &id_out}, {excite, &ex_out}})
+    for (const auto& [cmd, folder] : {std::pair{simulate, &sim_out}, {reproduce, &repro_out}, {tune, &tune_out}, {identify, &id_out}, {excite, &ex_out}, {exporter, &exp_out}})
       if (*cmd) mrac::check_output_folder(*folder);
     if (*synth && !out.empty() && std::filesystem::is_directory(out))
       mrac::fail("--out", "\"" + out + "\" is a folder; synth writes one JSON file");
@@ -179,6 +188,7 @@ int main(int argc, char** argv) {
     if (*tune) return run_tune(tune_design, tune_out, tune_quiet);
     if (*identify) return mrac::run_identify_command(id_design, id_out);
     if (*excite) return mrac::run_excite_command(ex_design, ex_out);
+    if (*exporter) return mrac::run_export_command(exp_design, exp_out);
     if (*model) {
       if (model_states.empty() != model_out.empty()) mrac::fail("--states", "give --states and --out together");
       if (model_states.empty()) std::cout << mrac::model_summary(model_design);

@@ -1,7 +1,5 @@
 #include <cmath>
 
-#include "common/error.h"
-#include "robot/chain_model.h"
 #include "robot/robot_model.h"
 
 namespace mrac {
@@ -46,13 +44,6 @@ void TwoLinkPlanar::regressor(const Eigen::VectorXd& q, const Eigen::VectorXd& q
   Y(1, 2) = c2 * a[0] + s2 * qd[0] * qd[0];
   Y(1, 3) = 0;
   Y(1, 4) = g0_ * c12;
-}
-
-std::unique_ptr<RobotModel> make_robot_model(const RobotSpec& spec) {
-  if (spec.model == "two_link_planar") return std::make_unique<TwoLinkPlanar>(spec.gravity, spec.q1_offset);
-  if (spec.model == "serial_chain" && spec.chain && spec.chain_base)
-    return std::make_unique<ChainRobotModel>(spec.chain, spec.chain_base);
-  fail("robot.model", "a robot model is required here (known: \"two_link_planar\", a \"urdf\" or a \"dh\" table)");
 }
 
 }  // namespace mrac

@@ -121,3 +121,29 @@ TEST(SimAllocation, DiscreteControllerDoesNotAllocatePerSample) {
 
 }  // namespace
 }  // namespace mrac
+
+#include "export/export_command.h"
+#include "runtime/runtime.h"
+
+namespace mrac {
+namespace {
+
+TEST(RuntimeAllocation, StepAllocatesNothing) {
+  // After construction the runtime's step() allocates nothing (its scratch is sized once), with
+  // the saturation remedy that solves with D_hat.
+  Design d = load_design(testing::source_path("data/examples/saturation/arm_4kg_step_applied.json"));
+  d.scenario.discretization = Discretization::zoh;
+  MracRuntime runtime(runtime_parameters(d));
+  const double r[2] = {0.5, 0};
+  double u[2];
+  const long before = g_allocations.load();
+  for (int k = 0; k < 5000; ++k) {
+    const double q[2] = {0.5 * (1 - std::exp(-0.001 * k)), 0.01 * std::sin(0.01 * k)};
+    runtime.step(q, r, u);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_TRUE(std::abs(u[0]) > 0);
+}
+
+}  // namespace
+}  // namespace mrac

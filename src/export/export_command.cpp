@@ -1,0 +1,55 @@
+#include "export/export_command.h"
+
+#include <fstream>
+#include <iostream>
+
+#include "common/error.h"
+#include "io/output_dir.h"
+#include "synth/design_synthesis.h"
+
+namespace mrac {
+
+RuntimeParameters runtime_parameters(const Design& design) {
+  const std::string& src = design.source;
+  if (!design.has_controller || design.controller.type != "mrac")
+    fail(src + ": controller.type", "mrac export writes the MRAC's runtime (got \"" +
+                                        (design.has_controller ? design.controller.type : std::string()) + "\")");
+  if (design.robot.model != "two_link_planar")
+    fail(src + ": robot", "the runtime has the two-link arm's model only; a serial chain cannot be exported yet");
+  if (!design.has_scenario || !(design.scenario.sampling_period > 0))
+    fail(src + ": scenario.sampling_period", "is required: the runtime runs once per sample period [s]");
+  const MracSpec& m = design.controller.mrac;
+  if (m.L1.size() != design.robot.joints)
+    fail(src + ": controller.observer", "is required: the runtime runs the observer");
+  RuntimeParameters p;
+  p.robot = design.robot.model;
+  p.gravity = design.robot.gravity;
+  p.q1_offset = design.robot.q1_offset;
+  p.sample_period = design.scenario.sampling_period;
+  p.method = design.scenario.discretization.value_or(Discretization::zoh);
+  p.mrac = m;
+  p.gains = synthesize_design(design);
+  p.theta_hat0 = design.scenario.theta_hat0;
+  p.torque_limit = design.scenario.torque_limit;
+  p.plant_theta = design.robot.theta;
+  return p;
+}
+
+int run_export_command(const std::string& design_path, const std::string& out_dir) {
+  const Design design = load_design(design_path);
+  const RuntimeParameters p = runtime_parameters(design);
+  StagedDirectory dir(out_dir);
+  {
+    std::ofstream out(dir.file("runtime.txt"));
+    write_runtime_parameters(p, out);
+    if (!out) fail(out_dir, "cannot write runtime.txt");
+  }
+  std::ofstream(dir.file("config.json")) << design.effective_json << "\n";
+  dir.commit();
+  std::cerr << "runtime for " << design.robot.joints << " joints, " << p.mrac.gamma.size() << " parameters, T = "
+            << p.sample_period << " s (" << (p.method == Discretization::zoh ? "zoh" : "tustin") << "): " << out_dir
+            << "/runtime.txt\n";
+  return 0;
+}
+
+}  // namespace mrac

@@ -1,0 +1,74 @@
+// The embeddable runtime (issue 11): the discrete-time MRAC as a robot's control loop runs it.
+// Depends on Eigen only (no JSON, Ceres, NLopt, Boost). Construct once from the parameters that
+// `mrac export` writes (runtime.txt, format in docs/runtime.md); then, once per sample,
+// step(q_measured, r, u) gives the torque to hold until the next sample. After construction
+// nothing allocates, throws or does I/O (tests/runtime/runtime_test.cpp counts allocations).
+// Units: q, r [rad]; u [N m]; the sample period [s].
+#pragma once
+
+#include <Eigen/Core>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "config/design.h"        // the MracSpec and ProjectionSpec structs (header only)
+#include "synth/mrac_synthesis.h" // the JointGains struct (header only)
+
+namespace mrac {
+
+class RobotModel;
+class DiscreteMracController;
+
+// Everything the controller needs, as numbers.
+struct RuntimeParameters {
+  std::string robot = "two_link_planar";  // the robot model (the runtime's own closed form)
+  double gravity = 9.81;                  // [m/s^2]
+  double q1_offset = 0;                   // [rad]
+  double sample_period = 1e-3;            // [s]
+  Discretization method = Discretization::zoh;
+  MracSpec mrac;                          // observer, gamma, projection, friction compensation, remedy
+  SynthesisResult gains;                  // per joint: lambda, d0, d1, d2, k, l, W_m, W_phi
+  Eigen::VectorXd theta_hat0;             // initial estimate
+  Eigen::VectorXd torque_limit;           // [N m] per joint, 0: none
+  // The design's robot.theta, for example programs that simulate the plant; the controller
+  // does not use it (it knows theta_hat only).
+  Eigen::VectorXd plant_theta;
+};
+
+// runtime.txt: one "key value..." line per field, numbers with 17 significant digits, so that a
+// round trip is exact. Throws std::runtime_error naming the file, line and rule.
+void write_runtime_parameters(const RuntimeParameters& p, std::ostream& out);
+RuntimeParameters read_runtime_parameters(const std::string& path);
+
+class MracRuntime {
+ public:
+  explicit MracRuntime(const RuntimeParameters& parameters);  // may allocate and throw
+  ~MracRuntime();
+  MracRuntime(const MracRuntime&) = delete;
+  MracRuntime& operator=(const MracRuntime&) = delete;
+
+  int dof() const { return n_; }
+  int num_parameters() const { return p_; }
+  double sample_period() const { return parameters_.sample_period; }
+  // One sample: q measured and r at t_k (dof() each) -> u to apply over [t_k, t_k + T).
+  void step(const double* q, const double* r, double* u) noexcept;
+  void reset() noexcept;  // back to the initial state (theta_hat0, filters at rest)
+  // The whole controller state, for a bumpless restart: state_size() doubles.
+  int state_size() const { return static_cast<int>(state_.size()); }
+  void save_state(double* out) const noexcept;
+  void restore_state(const double* in) noexcept;
+  const double* theta_hat() const noexcept;  // num_parameters() values
+
+ private:
+  RuntimeParameters parameters_;
+  std::unique_ptr<RobotModel> model_;
+  std::unique_ptr<DiscreteMracController> controller_;
+  int n_ = 0, p_ = 0;
+  std::vector<double> state_, initial_;
+  Eigen::VectorXd u_;
+  struct Input;
+  std::unique_ptr<Input> in_;
+};
+
+}  // namespace mrac
