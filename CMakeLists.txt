@@ -11,6 +11,7 @@ endif()
 option(MRAC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MRAC_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
+include(GNUInstallDirs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(Boost 1.74 REQUIRED)           # Boost.Odeint is header-only
@@ -26,9 +27,26 @@ add_library(mrac_runtime
 )
 add_library(mrac::runtime ALIAS mrac_runtime)
 target_include_directories(mrac_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
-                                              $<INSTALL_INTERFACE:include/mrac>)
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mrac>)
 target_link_libraries(mrac_runtime PUBLIC Eigen3::Eigen)
 target_compile_options(mrac_runtime PRIVATE -Wall -Wextra -Wpedantic)
+set_target_properties(mrac_runtime PROPERTIES EXPORT_NAME runtime)
+
+# cmake --install: the runtime, the headers it needs, and a package config, so that another
+# project can find_package(mrac) and link mrac::runtime (tests/consumer).
+include(CMakePackageConfigHelpers)
+install(TARGETS mrac_runtime EXPORT mracTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+foreach(h runtime/runtime.h config/design.h synth/mrac_synthesis.h common/transfer_function.h
+          control/discretization.h robot/robot_spec.h robot/robot_model.h common/smooth_sign.h)
+  get_filename_component(dir ${h} DIRECTORY)
+  install(FILES src/${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mrac/${dir})
+endforeach()
+install(EXPORT mracTargets NAMESPACE mrac:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mrac)
+configure_package_config_file(cmake/mracConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/mracConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mrac)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mracConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mracConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/mracConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mrac)
 
 add_library(mrac_toolkit
   src/common/error.cpp

@@ -25,3 +25,7 @@ target_compile_definitions(mrac_tests PRIVATE
   MRAC_BINARY="$<TARGET_FILE:mrac>")
 add_dependencies(mrac_tests mrac)
 gtest_discover_tests(mrac_tests DISCOVERY_TIMEOUT 60)
+# The installed package: cmake --install into a scratch prefix, a consumer project built against
+# it with find_package(mrac), linking mrac::runtime only (issue 11).
+add_test(NAME InstalledPackage.ConsumerFindsAndLinksTheRuntime
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${CMAKE_BINARY_DIR} $<TARGET_FILE:mrac>)
