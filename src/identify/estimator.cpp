@@ -345,7 +345,7 @@ Estimate estimate_parameters(const Regression& r, const ParameterLayout& layout,
   std::vector<std::pair<const double*, const double*>> blocks{{u.data(), u.data()}};
   est.phi_std = Eigen::VectorXd::Constant(m, std::numeric_limits<double>::quiet_NaN());
   est.covariance = Eigen::MatrixXd::Constant(m, m, std::numeric_limits<double>::quiet_NaN());
-  if (covariance.Compute(blocks, &problem)) {
+  if (options.covariance && covariance.Compute(blocks, &problem)) {
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cu(m, m);
     covariance.GetCovarianceBlock(u.data(), u.data(), cu.data());
     est.covariance = est.residual_sigma * est.residual_sigma * (G * cu * G.transpose());

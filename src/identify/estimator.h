@@ -78,6 +78,7 @@ struct EstimationOptions {
   double loss_scale = 1;       // [N m]
   bool constrain_two_link = false;  // theta1, theta2 > 0, theta1 theta2 > theta3^2 via Cholesky factors
   int max_iterations = 100;
+  bool covariance = true;      // false: phi only (phi_std NaN, covariance_ok false), for refits
 };
 
 struct Estimate {

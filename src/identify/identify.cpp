@@ -1,5 +1,6 @@
 #include "identify/identify.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -63,6 +64,141 @@ std::string rms_cell(const Metrics& m) {
   return s + ", " + percent(m.relative_error);
 }
 
+Json selection_json(const CutoffSelection& c, const ParameterLayout& l, double seconds) {
+  Json j;
+  j["mode"] = c.automatic ? "auto" : "list";
+  j["candidates"] = c.candidates;
+  j["dropped_not_below_nyquist"] = c.dropped;
+  j["chosen"] = c.chosen;
+  j["criterion"] = "lowest validation_error";
+  j["reference_cutoff"] = c.reference_filtered ? Json(c.reference_cutoff) : Json(nullptr);
+  j["basis"] = c.reference_filtered
+                   ? "held-out measured torque filtered at the reference cutoff (the highest candidate), the same for "
+                     "every candidate; model on the candidate's filtered states"
+                   : "held-out measured torque, unfiltered (filter.torque false), the same for every candidate; model "
+                     "on the candidate's filtered states";
+  j["split"] = {{"blocks", kValidationBlocks},
+                {"held_out_blocks", [] {
+                   Json b = Json::array();
+                   for (int k = 0; k < kValidationBlocks; ++k)
+                     if (k % kHeldOutEvery == kHeldOutEvery - 1) b.push_back(k + 1);
+                   return b;
+                 }()},
+                {"training_samples", c.training_samples},
+                {"held_out_samples", c.held_out_samples},
+                {"per_log", true}};
+  j["parameters"] = l.names;
+  Json rows = Json::array();
+  for (const auto& x : c.results)
+    rows.push_back({{"cutoff", x.cutoff},
+                    {"validation_error", x.validation_error},
+                    {"validation_error_own_filter", x.validation_error_own},
+                    {"training_error", x.training_error},
+                    {"phi", vec(x.phi)}});
+  j["results"] = rows;
+  j["seconds"] = seconds;
+  return j;
+}
+
+Json sensitivity_json(const FilterSensitivity& f, const ParameterLayout& l, double seconds) {
+  Json j;
+  j["computed"] = f.computed;
+  if (!f.computed) {
+    j["note"] = f.note;
+    return j;
+  }
+  j["cutoff"] = f.cutoff;
+  j["second_cutoff"] = f.second_cutoff;
+  j["rule"] = "second_cutoff = min(" + format_number(kSensitivityFactor) + " cutoff, " +
+              format_number(kSensitivityNyquistShare) + " Nyquist); flagged when |shift| > " +
+              format_number(kSensitivityThreshold) + " std, std = min(std_main, std_second), each a fit's "
+              "correlated std (phi_std_correlated)";
+  Json params = Json::array();
+  for (int k = 0; k < l.size; ++k) {
+    const bool flagged = std::find(f.flagged.begin(), f.flagged.end(), l.names[static_cast<std::size_t>(k)]) != f.flagged.end();
+    params.push_back({{"name", l.names[static_cast<std::size_t>(k)]},
+                      {"value", f.phi[k]},
+                      {"value_second", f.phi_second[k]},
+                      {"shift", f.shift[k]},
+                      {"std", std::isfinite(f.std[k]) ? Json(f.std[k]) : Json(nullptr)},
+                      {"std_main", std::isfinite(f.std_main[k]) ? Json(f.std_main[k]) : Json(nullptr)},
+                      {"std_second", std::isfinite(f.std_second[k]) ? Json(f.std_second[k]) : Json(nullptr)},
+                      {"shift_in_std", std::isfinite(f.shift_in_std[k]) ? Json(f.shift_in_std[k]) : Json(nullptr)},
+                      {"flagged", flagged}});
+  }
+  j["parameters"] = params;
+  j["flagged"] = f.flagged;
+  j["warnings"] = f.warnings;
+  j["relative_torque_error"] = f.relative_error;
+  j["relative_torque_error_second"] = f.relative_error_second;
+  j["seconds"] = seconds;
+  return j;
+}
+
+// report.md: the cutoff selection (when it ran) and the filter sensitivity.
+void filter_report(std::ostringstream& os, const IdentificationResult& r) {
+  const auto& l = r.layout;
+  if (r.cutoff_selection) {
+    const CutoffSelection& c = *r.cutoff_selection;
+    os << "\n## Cutoff selection\n\n" << (c.automatic ? "`\"auto\"`" : "A list") << ": for each candidate, a fit on "
+       << c.training_samples << " training samples and its torque prediction error ||residual|| / ||tau|| on "
+       << c.held_out_samples << " held-out samples (every log in " << kValidationBlocks << " equal blocks, blocks ";
+    for (int k = 0, first = 1; k < kValidationBlocks; ++k)
+      if (k % kHeldOutEvery == kHeldOutEvery - 1) os << (first ? "" : " and ") << k + 1, first = 0;
+    os << " held out). Every candidate is scored against the same held-out torque: "
+       << (c.reference_filtered ? "filtered at the highest candidate, " + format_number(c.reference_cutoff) + " Hz"
+                                : std::string("unfiltered (filter.torque is false)"))
+       << "; the column \"own filter\" scores it against its own filtered torque instead, which favours low cutoffs "
+          "and is not used.";
+    if (!c.dropped.empty()) {
+      os << " Not below the Nyquist frequency, not tried:";
+      for (double x : c.dropped) os << " " << format_number(x);
+      os << " Hz.";
+    }
+    os << "\n\n| cutoff [Hz] | validation error | own filter | training error |";
+    for (const auto& name : l.names) os << " " << name << " |";
+    os << "\n|---|---|---|---|";
+    for (int k = 0; k < l.size; ++k) os << "---|";
+    os << "\n";
+    for (const auto& x : c.results) {
+      const bool chosen = x.cutoff == c.chosen;
+      os << "| " << (chosen ? "**" : "") << format_number(x.cutoff) << (chosen ? "** (chosen)" : "") << " | "
+         << percent(x.validation_error) << " | " << percent(x.validation_error_own) << " | " << percent(x.training_error)
+         << " |";
+      for (int k = 0; k < l.size; ++k) os << " " << fixed(x.phi[k], 5) << " |";
+      os << "\n";
+    }
+    os << "\nChosen: " << format_number(c.chosen) << " Hz (the lowest validation error; the estimate above is fitted on "
+       << "the whole logs at this cutoff).\n";
+  }
+  const FilterSensitivity& f = r.filter_sensitivity;
+  os << "\n## Filter sensitivity\n\n";
+  if (!f.computed) {
+    os << "Not computed: " << f.note << ".\n";
+    return;
+  }
+  os << "The fit repeated with the cutoff " << format_number(f.second_cutoff) << " Hz instead of "
+     << format_number(f.cutoff) << " Hz (" << format_number(kSensitivityFactor) << " times, at most "
+     << format_number(kSensitivityNyquistShare) << " of the Nyquist frequency). A cutoff that removes part of the "
+     << "motion biases the estimate, and the bias moves with the cutoff: a shift beyond "
+     << format_number(kSensitivityThreshold) << " std is flagged, with the smaller of the two fits' std (corr.) (a "
+     << "too-low cutoff inflates its own std by the model error it causes). Relative torque error on the identification "
+     << "logs, each on its own filtering: " << percent(f.relative_error) << " / " << percent(f.relative_error_second)
+     << ".\n\n| parameter | at " << format_number(f.cutoff) << " Hz | at " << format_number(f.second_cutoff)
+     << " Hz | shift | std (corr.) at " << format_number(f.cutoff) << " / " << format_number(f.second_cutoff)
+     << " Hz | shift / std |\n|---|---|---|---|---|---|\n";
+  for (int k = 0; k < l.size; ++k) {
+    const bool flagged = std::find(f.flagged.begin(), f.flagged.end(), l.names[static_cast<std::size_t>(k)]) != f.flagged.end();
+    os << "| " << l.names[static_cast<std::size_t>(k)] << " | " << fixed(f.phi[k], 6) << " | " << fixed(f.phi_second[k], 6)
+       << " | " << fixed(f.shift[k], 3) << " | " << fixed(f.std_main[k], 3) << " / " << fixed(f.std_second[k], 3)
+       << " | " << (flagged ? "**" : "")
+       << fixed(f.shift_in_std[k], 3) << (flagged ? "**" : "") << " |\n";
+  }
+  os << "\n" << (f.flagged.empty() ? std::string("No parameter moves by more than its std.")
+                                     : std::to_string(f.flagged.size()) + " parameter(s) flagged (Warnings).")
+     << "\n";
+}
+
 }  // namespace
 
 IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
@@ -84,20 +220,77 @@ IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
   result.friction = spec.friction;
   const ParameterLayout& layout = result.layout;
   const int min_samples = std::max(10, layout.size);
-  auto load = [&](const LogSpec& s) {
-    LogFit fit;
+  // Log errors name the file (and line, column); say which design entry pointed at it.
+  auto from_design = [&](const LogSpec& s, auto&& step) {
     try {
-      fit.log = load_log(s, spec.preprocess, n, min_samples);
+      return step();
     } catch (const InputError& e) {
-      // Log errors name the file (and line, column); say which design entry pointed at it.
       throw InputError(e.where(), e.rule() + " (log of " + design.source + ": " + s.json_path + ")");
     }
+  };
+  auto read = [&](const LogSpec& s) { return from_design(s, [&] { return read_log(s, spec.preprocess, n, min_samples); }); };
+  result.preprocess = spec.preprocess;
+  auto process = [&](const RawLog& raw, const LogSpec& s) {
+    LogFit fit;
+    fit.log = from_design(s, [&] { return process_log(raw, result.preprocess, min_samples); });
     fit.regression = build_regression(*model, layout, spec.friction, fit.log);
     return fit;
   };
-  for (const auto& s : spec.logs) result.identification.push_back(load(s));
-  for (const auto& s : spec.validation) result.validation.push_back(load(s));
-  result.preprocessing_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  EstimationOptions options;
+  options.loss = spec.loss;
+  options.loss_scale = spec.loss_scale;
+  options.constrain_two_link = spec.physical_constraints && design.robot.model == "two_link_planar";
+  options.max_iterations = spec.max_iterations;
+  RefitSetup setup;
+  setup.model = model.get();
+  setup.layout = layout;
+  setup.friction = spec.friction;
+  setup.options = options;
+  setup.initial = spec.initial;
+  setup.min_samples = min_samples;
+  if (spec.initial == "design")
+    setup.design_initial = make_phi(layout, design.robot.theta, design.robot.viscous, design.robot.coulomb, Eigen::VectorXd());
+
+  std::vector<RawLog> raw_identification, raw_validation;
+  const bool choose = spec.preprocess.filter.enabled && !spec.preprocess.filter.candidates.empty();
+  if (!choose) {  // one log after the other, as always
+    for (const auto& s : spec.logs) {
+      raw_identification.push_back(read(s));
+      result.identification.push_back(process(raw_identification.back(), s));
+    }
+    for (const auto& s : spec.validation) {
+      raw_validation.push_back(read(s));
+      result.validation.push_back(process(raw_validation.back(), s));
+    }
+  } else {
+    for (const auto& s : spec.logs) raw_identification.push_back(read(s));
+    for (const auto& s : spec.validation) raw_validation.push_back(read(s));
+    std::vector<const RawLog*> all, fitted;
+    for (const auto& r : raw_identification) all.push_back(&r), fitted.push_back(&r);
+    for (const auto& r : raw_validation) all.push_back(&r);
+    std::vector<double> dropped;
+    const std::vector<double> candidates = usable_candidates(spec.preprocess.filter, all, design.source, &dropped);
+    // Too few samples after trimming is the same for every cutoff: report it as the fixed cutoff would.
+    PreprocessSpec unfiltered = spec.preprocess;
+    unfiltered.filter.enabled = false;
+    for (std::size_t k = 0; k < spec.logs.size(); ++k)
+      from_design(spec.logs[k], [&] { return process_log(raw_identification[k], unfiltered, min_samples); });
+    for (std::size_t k = 0; k < spec.validation.size(); ++k)
+      from_design(spec.validation[k], [&] { return process_log(raw_validation[k], unfiltered, min_samples); });
+    const auto selection_start = std::chrono::steady_clock::now();
+    result.cutoff_selection = select_cutoff(fitted, spec.preprocess, candidates, setup);
+    result.cutoff_selection->dropped = dropped;
+    result.cutoff_selection_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - selection_start).count();
+    result.preprocess.filter.cutoff = result.cutoff_selection->chosen;
+    for (std::size_t k = 0; k < spec.logs.size(); ++k)
+      result.identification.push_back(process(raw_identification[k], spec.logs[k]));
+    for (std::size_t k = 0; k < spec.validation.size(); ++k)
+      result.validation.push_back(process(raw_validation[k], spec.validation[k]));
+  }
+  result.preprocessing_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - result.cutoff_selection_seconds;
 
   std::vector<Regression> parts;
   for (const auto& f : result.identification) parts.push_back(f.regression);
@@ -118,11 +311,6 @@ IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
     initial = make_phi(layout, design.robot.theta, design.robot.viscous, design.robot.coulomb, Eigen::VectorXd());
     result.initial_source = "design";
   }
-  EstimationOptions options;
-  options.loss = spec.loss;
-  options.loss_scale = spec.loss_scale;
-  options.constrain_two_link = spec.physical_constraints && design.robot.model == "two_link_planar";
-  options.max_iterations = spec.max_iterations;
   result.estimate = estimate_parameters(stacked, layout, initial, options, result.excitation.identifiable, least);
   const Estimate& est = result.estimate;
   if (est.initial_projected)
@@ -155,6 +343,17 @@ IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
   for (auto& f : result.identification) f.metrics = evaluate(f.regression, n, est.phi);
   for (auto& f : result.validation) f.metrics = evaluate(f.regression, n, est.phi);
   result.identification_stacked = evaluate(stacked, n, est.phi);
+
+  {
+    const auto sensitivity_start = std::chrono::steady_clock::now();
+    std::vector<const RawLog*> fitted;
+    for (const auto& r : raw_identification) fitted.push_back(&r);
+    result.filter_sensitivity = filter_sensitivity(fitted, result.preprocess, setup, est.phi, result.phi_std_correlated,
+                                                   result.identification_stacked.relative_error);
+    for (const std::string& w : result.filter_sensitivity.warnings) warn(w);
+    result.filter_sensitivity_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - sensitivity_start).count();
+  }
 
   if (design.robot.chain && spec.physical_constraints) {
     result.physical = fit_physically_consistent(*design.robot.chain, *design.robot.chain_base, compress(least), layout,
@@ -264,6 +463,9 @@ std::string result_to_json(const Design& design, const IdentifySpec& spec, const
     cmps.push_back(cj);
   }
   j["comparisons"] = cmps;
+  j["filter_cutoff"] = r.preprocess.filter.enabled ? Json(r.preprocess.filter.cutoff) : Json(nullptr);
+  j["cutoff_selection"] = r.cutoff_selection ? selection_json(*r.cutoff_selection, l, r.cutoff_selection_seconds) : Json(nullptr);
+  j["filter_sensitivity"] = sensitivity_json(r.filter_sensitivity, l, r.filter_sensitivity_seconds);
   if (r.physical) {
     const PhysicalFit& pf = *r.physical;
     Json links = Json::array();
@@ -310,12 +512,13 @@ std::string result_report(const Design& design, const IdentifySpec& spec, const 
      << spec.friction.velocity_scale << " rad/s), " << ia << " armature). Loss: " << spec.loss;
   if (spec.loss != "none") os << " (scale " << spec.loss_scale << " N m)";
   os << ". Initial guess: " << r.initial_source << ".\n\n";
-  const auto& pre = spec.preprocess;
+  const auto& pre = r.preprocess;
   os << "Pre-processing: ";
   os << (pre.resample_dt > 0 ? "resampled to " + format_number(pre.resample_dt) + " s" : std::string("as logged"));
   if (pre.filter.enabled)
     os << "; Butterworth order " << pre.filter.order << ", cutoff " << pre.filter.cutoff << " Hz, forward-backward on q"
-       << (pre.filter.torque ? " and tau" : "");
+       << (pre.filter.torque ? " and tau" : "")
+       << (r.cutoff_selection ? std::string(" (cutoff chosen by held-out validation, below)") : std::string());
   bool logged_qdot = true, logged_qddot = true;
   for (const auto* group : {&spec.logs, &spec.validation})
     for (const auto& log : *group) logged_qdot &= !log.qdot.empty(), logged_qddot &= !log.qddot.empty();
@@ -361,6 +564,7 @@ std::string result_report(const Design& design, const IdentifySpec& spec, const 
   };
   for (std::size_t i = 0; i < r.identification.size(); ++i) row(r.identification[i], "identification", i, false);
   for (std::size_t i = 0; i < r.validation.size(); ++i) row(r.validation[i], "validation", i, true);
+  filter_report(os, r);
   if (r.physical) {
     const PhysicalFit& pf = *r.physical;
     os << "\n## Physically consistent fit\n\nEvery body's mass properties are a real body's (log-Cholesky factor of its "
@@ -392,8 +596,9 @@ std::string result_report(const Design& design, const IdentifySpec& spec, const 
          << fixed(pf.phi[k], 6) << " |\n";
   }
   os << "\n## Warnings\n\n";
-  if (r.warnings.empty()) os << "None.\n";
+  if (r.warnings.empty() && r.filter_sensitivity.warnings.empty()) os << "None.\n";
   for (const auto& w : r.warnings) os << "- " << w << "\n";
+  for (const auto& w : r.filter_sensitivity.warnings) os << "- " << w << "\n";
   return os.str();
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "identify/estimator.h"
+#include "identify/filter_choice.h"
 #include "identify/identify_spec.h"
 #include "identify/log_data.h"
 #include "identify/physical_fit.h"
@@ -45,6 +46,14 @@ struct IdentificationResult {
   std::vector<Comparison> comparisons;
   std::vector<std::string> warnings;
   double preprocessing_seconds = 0;
+  // The pre-processing used: spec.preprocess with the cutoff chosen when it was "auto" or a list.
+  PreprocessSpec preprocess;
+  std::optional<CutoffSelection> cutoff_selection;  // when the cutoff was chosen
+  double cutoff_selection_seconds = 0;
+  // The fit repeated at a higher cutoff (filter_choice.h); its warnings are not in `warnings`
+  // (they go to warn() and to filter_sensitivity.warnings).
+  FilterSensitivity filter_sensitivity;
+  double filter_sensitivity_seconds = 0;
   // Serial chains: the physically consistent fit of the standard parameters, and its errors.
   std::optional<PhysicalFit> physical;
   std::vector<Metrics> physical_identification, physical_validation;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "config/design.h"
@@ -55,6 +56,16 @@ void write_fit_csv(const std::filesystem::path& path, const IdentificationResult
   for (const auto& f : r.identification) emit(f);
   for (const auto& f : r.validation) emit(f);
   out.close();
+}
+
+// The effective design, with the cutoff that was used in place of "auto" or a list of candidates,
+// so that rerunning config.json repeats this fit (the candidates and their scores are in
+// identified.json, cutoff_selection).
+std::string effective_design(const Design& design, const IdentificationResult& r) {
+  if (!r.cutoff_selection) return design.effective_json;
+  nlohmann::json j = nlohmann::json::parse(design.effective_json);
+  j["identify"]["preprocess"]["filter"]["cutoff"] = r.preprocess.filter.cutoff;
+  return j.dump(2);
 }
 
 bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
@@ -112,7 +123,7 @@ int run_identify_command(const std::string& design_path, const std::string& out_
   write_text(out.file("identified.json"), identify::result_to_json(design, spec, result));
   write_text(out.file("report.md"), identify::result_report(design, spec, result));
   write_fit_csv(out.file("fit.csv"), result);
-  write_text(out.file("config.json"), design.effective_json + "\n");  // the design that produced it
+  write_text(out.file("config.json"), effective_design(design, result) + "\n");  // the design that produced it
   if (spec.plots) {
     if (gnuplot_available()) write_plots(out.staging(), result);
     else std::cerr << "mrac identify: note: gnuplot is not on PATH; no plots written (the data are in fit.csv)\n";

@@ -108,7 +108,23 @@ PreprocessSpec read_preprocess(const Node& node) {
     require(type == "butterworth", fr.child_path("type"), "must be \"butterworth\" (got \"" + type + "\")");
     p.filter.order = fr.at("order").integer();
     require(p.filter.order >= 1 && p.filter.order <= 12, fr.child_path("order"), "must be between 1 and 12");
-    p.filter.cutoff = positive(fr.at("cutoff"));
+    const Node cutoff = fr.at("cutoff");
+    const std::string rule =
+        "must be a cutoff frequency [Hz] > 0, \"auto\" (chosen among 1 to 20 Hz by held-out validation) or a "
+        "non-empty array of candidate cutoffs [Hz] to choose from";
+    if (cutoff.json().is_string()) {
+      const std::string text = cutoff.json().get<std::string>();
+      require(text == "auto", cutoff.path(), rule + " (got \"" + text + "\")");
+      p.filter.automatic = true;
+      p.filter.candidates = kAutoCutoffs;
+    } else if (cutoff.json().is_array()) {
+      const auto items = cutoff.elements();
+      require(!items.empty(), cutoff.path(), rule + " (got an empty array)");
+      for (const auto& item : items) p.filter.candidates.push_back(positive(item));
+    } else {
+      require(cutoff.json().is_number(), cutoff.path(), rule + " (got " + cutoff.type_name() + ")");
+      p.filter.cutoff = positive(cutoff);
+    }
     if (auto t = fr.find("torque")) p.filter.torque = t->boolean();
     fr.finish();
   }

@@ -26,9 +26,19 @@ struct LogSpec {
 struct FilterSpec {
   bool enabled = false;
   int order = 4;
-  double cutoff = 0;        // [Hz]
+  double cutoff = 0;        // [Hz]; 0 while it is still to be chosen among `candidates`
   bool torque = true;       // the same filter on the torque
+  // "cutoff": "auto" or a list: the cutoff is chosen among these [Hz] by held-out validation
+  // (identify/filter_choice.h); empty for a fixed cutoff. "auto" gives kAutoCutoffs (those below
+  // every log's Nyquist frequency are kept), a list as given (each must be below them; the
+  // selection sorts it and drops duplicates).
+  std::vector<double> candidates;
+  bool automatic = false;   // "auto" (rather than an explicit list)
 };
+
+// The candidates of "cutoff": "auto" [Hz]: 1 to 20 Hz, about 4 per octave below 6 Hz and 3
+// above; the band where the motion of a robot arm and its sensor noise meet (docs/identification.md).
+inline const std::vector<double> kAutoCutoffs{1, 1.5, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20};
 
 struct PreprocessSpec {
   double resample_dt = 0;   // [s] 0: no resampling (then the time stamps must be even)

@@ -1,5 +1,6 @@
 #include "identify/log_data.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -80,10 +81,10 @@ void drop_stale_rows(const std::string& file, Eigen::VectorXd& t, Eigen::MatrixX
 
 }  // namespace
 
-ProcessedLog load_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int min_samples) {
+RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int min_samples) {
   const CsvTable table = read_csv(spec.file);
   const std::string cols = spec.json_path + ".columns";
-  ProcessedLog log;
+  RawLog log;
   log.file = spec.file;
   log.name = std::filesystem::path(spec.file).stem().string();
   log.raw_rows = table.rows();
@@ -143,12 +144,29 @@ ProcessedLog load_log(const LogSpec& spec, const PreprocessSpec& pre, int joints
       log.dt = 0;
     }
   }
+  log.t = std::move(t);
+  log.q = std::move(q);
+  log.tau = std::move(tau);
+  log.qd = std::move(qd);
+  log.qdd = std::move(qdd);
+  return log;
+}
 
+ProcessedLog process_log(const RawLog& raw, const PreprocessSpec& pre, int min_samples) {
+  ProcessedLog log;
+  log.file = raw.file;
+  log.name = raw.name;
+  log.raw_rows = raw.raw_rows;
+  log.dt = raw.dt;
+  log.diagnostics = raw.diagnostics;
+  const Eigen::VectorXd& t = raw.t;
+  const bool has_qd = raw.qd.size() != 0, has_qdd = raw.qdd.size() != 0;
+  Eigen::MatrixXd q = raw.q, tau = raw.tau, qd = raw.qd, qdd = raw.qdd;
   if (pre.filter.enabled) {
     const double fs = 1 / log.dt;
     if (!(pre.filter.cutoff < 0.5 * fs))
-      fail(spec.file, "the filter cutoff " + format_number(pre.filter.cutoff) + " Hz is not below the Nyquist frequency " +
-                          format_number(0.5 * fs) + " Hz of this log");
+      fail(raw.file, "the filter cutoff " + format_number(pre.filter.cutoff) + " Hz is not below the Nyquist frequency " +
+                         format_number(0.5 * fs) + " Hz of this log");
     const auto sos = butterworth_lowpass(pre.filter.order, pre.filter.cutoff, fs);
     q = filter_columns(sos, q);
     if (pre.filter.torque) tau = filter_columns(sos, tau);
@@ -166,9 +184,9 @@ ProcessedLog load_log(const LogSpec& spec, const PreprocessSpec& pre, int joints
     if (counter++ % pre.decimate == 0) keep.push_back(i);
   }
   if (static_cast<int>(keep.size()) < min_samples)
-    fail(spec.file, "too few samples: " + std::to_string(keep.size()) + " remain after resampling, trimming and decimation (" +
-                        std::to_string(table.rows()) + " data rows; at least " + std::to_string(min_samples) +
-                        " are needed)");
+    fail(raw.file, "too few samples: " + std::to_string(keep.size()) + " remain after resampling, trimming and decimation (" +
+                       std::to_string(raw.raw_rows) + " data rows; at least " + std::to_string(min_samples) +
+                       " are needed)");
   Eigen::VectorXd tk(static_cast<Eigen::Index>(keep.size()));
   for (std::size_t i = 0; i < keep.size(); ++i) tk[static_cast<Eigen::Index>(i)] = t[keep[i]];
   log.t = tk;
@@ -177,6 +195,18 @@ ProcessedLog load_log(const LogSpec& spec, const PreprocessSpec& pre, int joints
   log.qdd = select_rows(qdd, keep);
   log.tau = select_rows(tau, keep);
   return log;
+}
+
+ProcessedLog load_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int min_samples) {
+  const RawLog raw = read_log(spec, pre, joints, min_samples);
+  if (!pre.filter.enabled || pre.filter.cutoff > 0 || pre.filter.candidates.empty()) return process_log(raw, pre, min_samples);
+  PreprocessSpec fixed = pre;
+  for (double c : pre.filter.candidates)
+    if (c < raw.nyquist()) fixed.filter.cutoff = std::max(fixed.filter.cutoff, c);
+  if (!(fixed.filter.cutoff > 0))
+    fail(raw.file, "no candidate filter cutoff (identify.preprocess.filter.cutoff) is below the Nyquist frequency " +
+                       format_number(raw.nyquist()) + " Hz of this log");
+  return process_log(raw, fixed, min_samples);
 }
 
 }  // namespace mrac::identify

@@ -6,6 +6,7 @@ target_sources(mrac_toolkit PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/identify/log_data.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/identify/log_checks.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/identify/estimator.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/identify/filter_choice.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/identify/identify.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/identify/identify_command.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/identify/physical_fit.cpp

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <iostream>
 #include <filesystem>
 
 #include "config/design.h"
@@ -130,6 +131,37 @@ TEST(IdentifyRealArm, ArmatureOfJointOneIsFlaggedOnRealData) {
   ASSERT_FALSE(r.warnings.empty());
   EXPECT_NE(r.warnings.front().find("armature[0]"), std::string::npos) << r.warnings.front();
   EXPECT_TRUE(std::isnan(r.estimate.phi_std[9]));  // armature[0]
+}
+
+// Issue 13 on the real arm: "cutoff": "auto" on both shipped designs, against their documented
+// 5 Hz. No figure is pinned (the logs decide); the oracle is independent of this code: the data
+// README's advice, from the publisher's model swept over cutoffs, to keep the cutoff "around 4 to
+// 6 Hz". Measured (docs/identification.md): 02 alone chooses 4 Hz (held-out error 16.5 % vs 19.0 %
+// at 5 Hz), 02 + 12 chooses 5 Hz (23.5 % vs 23.6 % at 4 Hz).
+TEST(IdentifyRealArm, AutomaticCutoffChoosesWithinTheReadmesBand) {
+  REQUIRE_ARM_DATA();
+  for (const char* name : {"identify_double_pendulum.json", "identify_double_pendulum_02_12.json"}) {
+    const Design design = load_design(source_path(std::string("data/examples/") + name));
+    identify::IdentifySpec spec = identify::read_identify_spec(design);
+    ASSERT_DOUBLE_EQ(spec.preprocess.filter.cutoff, 5);  // the documented cutoff
+    spec.preprocess.filter.cutoff = 0;
+    spec.preprocess.filter.automatic = true;
+    spec.preprocess.filter.candidates = identify::kAutoCutoffs;
+    const auto r = identify::identify(design, spec);
+    ASSERT_TRUE(r.cutoff_selection.has_value());
+    const auto& s = *r.cutoff_selection;
+    std::cout << name << ": chosen " << s.chosen << " Hz (documented 5 Hz); held-out errors:";
+    for (const auto& c : s.results) std::cout << " " << c.cutoff << " Hz " << pct(c.validation_error) << " %";
+    std::cout << "\n  at the chosen cutoff: fitted " << pct(r.identification_stacked.relative_error) << " %, validation";
+    for (const auto& f : r.validation) std::cout << " " << f.log.name << " " << pct(f.metrics.relative_error) << " %";
+    std::cout << "\n  filter sensitivity " << r.filter_sensitivity.cutoff << " -> " << r.filter_sensitivity.second_cutoff
+              << " Hz, flagged:";
+    for (const auto& f : r.filter_sensitivity.flagged) std::cout << " " << f;
+    std::cout << "\n";
+    EXPECT_GE(s.chosen, 4) << name;
+    EXPECT_LE(s.chosen, 6) << name;
+    EXPECT_TRUE(r.filter_sensitivity.computed);
+  }
 }
 
 }  // namespace
