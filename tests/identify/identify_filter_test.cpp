@@ -34,19 +34,6 @@ const char* kFullModel =
     R"("friction": {"viscous": true, "coulomb": true, "smooth_sign": "tanh", "velocity_scale": 0.05},
        "armature": [false, true], "initial": "ols", "plots": false)";
 
-SyntheticArm arm_with_friction() {
-  SyntheticArm arm;
-  arm.viscous << 0.8, 0.4;
-  arm.coulomb << 0.5, 0.3;
-  arm.armature << 0, 0.2;
-  return arm;
-}
-
-Eigen::VectorXd true_phi(const SyntheticArm& arm) {
-  Eigen::VectorXd phi(10);
-  phi << arm.theta, arm.viscous, arm.coulomb, arm.armature[1];
-  return phi;
-}
 
 void write_log(const std::string& path, double q_noise, unsigned seed) {
   SyntheticOptions o;

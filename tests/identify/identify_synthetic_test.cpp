@@ -28,20 +28,6 @@ double max_relative_error(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return ((a - b).cwiseAbs().array() / b.cwiseAbs().array()).maxCoeff();
 }
 
-// The full true parameter vector phi = [theta, viscous, coulomb, armature[1]].
-Eigen::VectorXd true_phi(const SyntheticArm& arm) {
-  Eigen::VectorXd phi(10);
-  phi << arm.theta, arm.viscous, arm.coulomb, arm.armature[1];
-  return phi;
-}
-
-SyntheticArm arm_with_friction() {
-  SyntheticArm arm;
-  arm.viscous << 0.8, 0.4;
-  arm.coulomb << 0.5, 0.3;
-  arm.armature << 0, 0.2;
-  return arm;
-}
 
 const char* kFullModel =
     R"("friction": {"viscous": true, "coulomb": true, "smooth_sign": "tanh", "velocity_scale": 0.05},

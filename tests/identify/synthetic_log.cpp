@@ -65,4 +65,18 @@ std::string synthetic_design(const Eigen::VectorXd& robot_theta, const std::stri
   return os.str();
 }
 
+SyntheticArm arm_with_friction() {
+  SyntheticArm arm;
+  arm.viscous << 0.8, 0.4;
+  arm.coulomb << 0.5, 0.3;
+  arm.armature << 0, 0.2;
+  return arm;
+}
+
+Eigen::VectorXd true_phi(const SyntheticArm& arm) {
+  Eigen::VectorXd phi(10);
+  phi << arm.theta, arm.viscous, arm.coulomb, arm.armature[1];
+  return phi;
+}
+
 }  // namespace mrac::testing

@@ -40,4 +40,10 @@ void write_synthetic_log(const std::string& path, const SyntheticArm& arm, const
 // robot's theta (the initial guess) is robot_theta.
 std::string synthetic_design(const Eigen::VectorXd& robot_theta, const std::string& identify_body);
 
+// The arm of the identification tests: the paper's theta with viscous (0.8, 0.4), Coulomb
+// (0.5, 0.3) friction and an armature of 0.2 on joint 2.
+SyntheticArm arm_with_friction();
+// The full true parameter vector phi = [theta, viscous, coulomb, armature[1]].
+Eigen::VectorXd true_phi(const SyntheticArm& arm);
+
 }  // namespace mrac::testing
