@@ -11,6 +11,7 @@
 #include "identify/identify.h"
 #include "io/csv.h"
 #include "io/output_dir.h"
+#include "io/plot.h"
 
 namespace mrac {
 
@@ -68,14 +69,12 @@ std::string effective_design(const Design& design, const IdentificationResult& r
   return j.dump(2);
 }
 
-bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
-
 // Per log: fit_<k>_<name>.{png,svg} (measured vs predicted per joint) and
 // residual_<k>_<name>.{png,svg}.
 void write_plots(const std::filesystem::path& dir, const IdentificationResult& r) {
   const int n = r.layout.joints;
   std::ostringstream gp;
-  gp << "set datafile separator ','\nset key top right\nset grid\n";
+  gp << "set datafile separator ','\nset key outside right top\nset grid\n";  // the key beside the curves, not on them
   std::vector<std::pair<std::string, std::string>> logs;
   for (const auto& f : r.identification) logs.emplace_back(f.log.name, "identification");
   for (const auto& f : r.validation) logs.emplace_back(f.log.name, "validation");
