@@ -10,11 +10,9 @@ test -f "$work/prefix/include/mrac/runtime/runtime.h"
 test -f "$work/prefix/lib/cmake/mrac/mracConfig.cmake"
 cmake -S "$here" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
 cmake --build "$work/consumer" >/dev/null
-python3 - "$here/../../data/paper/mrac.json" "$work/design.json" <<'PY'
-import json, sys
-d = json.load(open(sys.argv[1]))
-d["scenario"]["sampling_period"] = 0.001
-json.dump(d, open(sys.argv[2], "w"))
-PY
+# The paper's design sampled at 1 kHz (sed, not a script language: CI machines have only what
+# scripts/setup.sh installs).
+sed 's/"duration": 10,/"duration": 10, "sampling_period": 0.001,/' "$here/../../data/paper/mrac.json" > "$work/design.json"
+grep -q '"sampling_period": 0.001' "$work/design.json"
 "$mrac" export "$work/design.json" --out "$work/export" 2>/dev/null
 "$work/consumer/consumer" "$work/export/runtime.txt"
