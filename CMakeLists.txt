@@ -24,12 +24,13 @@ add_library(mrac_runtime
   src/control/discrete_mrac.cpp
   src/control/discretization.cpp
   src/robot/two_link_planar.cpp
+  src/common/transfer_function.cpp
 )
 add_library(mrac::runtime ALIAS mrac_runtime)
 target_include_directories(mrac_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mrac>)
 target_link_libraries(mrac_runtime PUBLIC Eigen3::Eigen)
-target_compile_options(mrac_runtime PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_options(mrac_runtime PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 set_target_properties(mrac_runtime PROPERTIES EXPORT_NAME runtime)
 
 # cmake --install: the runtime, the headers it needs, and a package config, so that another
@@ -63,7 +64,6 @@ add_library(mrac_toolkit
   src/sim/simulation_outputs.cpp
   src/sim/reproduction.cpp
   src/io/plot.cpp
-  src/common/transfer_function.cpp
   src/synth/mrac_synthesis.cpp
   src/synth/synthesis_json.cpp
   src/synth/design_synthesis.cpp

@@ -22,8 +22,9 @@ target_include_directories(mrac_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(mrac_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(mrac_tests PRIVATE
   MRAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MRAC_BINARY="$<TARGET_FILE:mrac>")
-add_dependencies(mrac_tests mrac)
+  MRAC_BINARY="$<TARGET_FILE:mrac>"
+  MRAC_RUNTIME_LOOP="$<TARGET_FILE:runtime_loop>")
+add_dependencies(mrac_tests mrac runtime_loop)
 gtest_discover_tests(mrac_tests DISCOVERY_TIMEOUT 60)
 # The installed package: cmake --install into a scratch prefix, a consumer project built against
 # it with find_package(mrac), linking mrac::runtime only (issue 11).

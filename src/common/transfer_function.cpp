@@ -58,4 +58,18 @@ std::complex<double> TransferFunction::operator()(std::complex<double> s) const 
 
 Eigen::VectorXcd TransferFunction::poles() const { return roots(den); }
 
+CanonicalForm canonical_form(const TransferFunction& tf) {
+  const Eigen::Index m = tf.den.size() - 1;
+  const Eigen::VectorXd den = tf.den / tf.den[0];
+  CanonicalForm f;
+  f.A = Eigen::MatrixXd::Zero(m, m);
+  f.A.topRightCorner(m - 1, m - 1).setIdentity();
+  f.A.row(m - 1) = -den.tail(m).reverse().transpose();
+  f.B = Eigen::VectorXd::Zero(m);
+  f.B[m - 1] = 1;
+  f.c = Eigen::RowVectorXd::Zero(m);
+  f.c.head(tf.num.size()) = (tf.num / tf.den[0]).reverse().transpose();
+  return f;
+}
+
 }  // namespace mrac

@@ -17,6 +17,15 @@ struct TransferFunction {
   Eigen::VectorXcd poles() const;
 };
 
+// Controllable canonical form of a strictly proper num/den: x' = A x + B u, y = c x, with A the
+// companion matrix of den made monic (last row -a0 .. -a_{m-1}), B = e_m.
+struct CanonicalForm {
+  Eigen::MatrixXd A;
+  Eigen::VectorXd B;
+  Eigen::RowVectorXd c;
+};
+CanonicalForm canonical_form(const TransferFunction& tf);
+
 // Polynomial helpers on descending-power coefficient vectors.
 std::complex<double> polyval(const Eigen::VectorXd& p, std::complex<double> s);
 Eigen::VectorXd polymul(const Eigen::VectorXd& a, const Eigen::VectorXd& b);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <sstream>
 
 #include "common/error.h"
@@ -11,6 +13,7 @@
 #include "config/json_reader.h"
 #include "io/csv.h"
 #include "robot/chain_model.h"
+#include "control/projection.h"
 #include "robot/inertia_check.h"
 #include "robot/robot_model.h"
 
@@ -253,7 +256,7 @@ Eigen::VectorXd default_delta(const ProjectionSpec& spec) {
 
 // A counterexample to "D(q, theta_hat) is positive definite wherever the projection lets
 // theta_hat go": the box [lower - delta, upper + delta] searched at sampled configurations.
-std::optional<IndefiniteInertia> indefinite_in_reach(const RobotSpec& robot, const ProjectionSpec& spec) {
+std::optional<IndefiniteInertia> search_indefinite_in_reach(const RobotSpec& robot, const ProjectionSpec& spec) {
   const auto model = make_robot_model(robot);
   Eigen::VectorXd q_min = Eigen::VectorXd::Constant(robot.joints, -INFINITY), q_max = -q_min;
   if (robot.chain)
@@ -262,6 +265,26 @@ std::optional<IndefiniteInertia> indefinite_in_reach(const RobotSpec& robot, con
       q_max[i] = robot.chain->description().joints[static_cast<std::size_t>(i)].position_max;
     }
   return find_indefinite_inertia(*model, spec.lower - spec.delta, spec.upper + spec.delta, q_min, q_max);
+}
+
+// The same search, remembered: the tuner parses its design for every candidate and scenario,
+// and a chain's search (up to 64 configurations x p mass matrices, a dozen times for default
+// bounds) would be repeated for bounds it has already checked.
+std::optional<IndefiniteInertia> indefinite_in_reach(const RobotSpec& robot, const ProjectionSpec& spec) {
+  std::string key = robot.model + '\n' + (robot.chain ? robot.chain->description().source : std::string());
+  for (const Eigen::VectorXd* v : {&robot.theta, &spec.lower, &spec.upper, &spec.delta})
+    key.append(reinterpret_cast<const char*>(v->data()), static_cast<std::size_t>(v->size()) * sizeof(double));
+  static std::mutex mutex;
+  static std::map<std::string, std::optional<IndefiniteInertia>> known;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = known.find(key); it != known.end()) return it->second;
+  }
+  auto found = search_indefinite_in_reach(robot, spec);
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (known.size() > 4096) known.clear();  // bounded: a tuner that varies the bounds
+  known.emplace(key, found);
+  return found;
 }
 
 std::string format_vector(const Eigen::VectorXd& v) {
@@ -290,14 +313,13 @@ void read_inertia_projection(ObjectReader& r, const RobotSpec& robot, bool avail
     return;
   }
   auto on = r.find("positive_definite_inertia");
-  spec.positive_definite_inertia = on ? on->boolean() : true;
-  if (!on) r.record("positive_definite_inertia", true);
+  spec.positive_definite_inertia = on ? on->boolean() : true;  // stated in the effective design below
   if (!spec.positive_definite_inertia) {
     require(!r.has("inertia_det_min"), r.child_path("inertia_det_min"), "needs positive_definite_inertia true");
     return;
   }
   const Eigen::VectorXd nominal = robot.theta.size() == 5 ? robot.theta : Eigen::VectorXd(0.5 * (spec.lower + spec.upper));
-  const double det = nominal[0] * nominal[1] - nominal[2] * nominal[2];
+  const double det = two_link_inertia_det(nominal.data());
   require(nominal[1] > 0 && det > 0, r.path(),
           std::string("the ") + (robot.theta.size() == 5 ? "robot's theta" : "centre of the bounds") +
               " has no positive definite inertia (theta1 theta2 - theta3^2 = " + format_number(det) +
@@ -308,7 +330,6 @@ void read_inertia_projection(ObjectReader& r, const RobotSpec& robot, bool avail
             "must be below the nominal theta1 theta2 - theta3^2 = " + format_number(det) + " [kg^2 m^4]");
   } else {
     spec.inertia_det_min = 0.1 * det;
-    r.record("inertia_det_min", spec.inertia_det_min);
   }
   spec.inertia_det_start = std::min(2 * spec.inertia_det_min, 0.5 * (spec.inertia_det_min + det));
 }
@@ -745,7 +766,7 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
   if (controller && controller->type == "mrac" && controller->mrac.projection.positive_definite_inertia &&
       s.theta_hat0.size() == 5) {
     const Eigen::VectorXd& t = s.theta_hat0;
-    const double det = t[0] * t[1] - t[2] * t[2];
+    const double det = two_link_inertia_det(t.data());
     require(t[1] > 0 && det > controller->mrac.projection.inertia_det_min, r.child_path(th ? "theta_hat0" : "theta_hat0_scale"),
             "gives an initial estimate outside the physical set the projection keeps (theta1 theta2 - theta3^2 = " +
                 format_number(det) + ", theta2 = " + format_number(t[1]) + "; needs theta2 > 0 and theta1 theta2 - theta3^2 > "

@@ -5,26 +5,11 @@
 
 #include "common/smooth_sign.h"
 #include "control/projection.h"
+#include "control/saturation.h"
 
 namespace mrac {
 
 namespace {
-
-// Controllable canonical form of a strictly proper num/den (descending, den monic after
-// scaling): A companion, B = e_m, output row from the numerator.
-void canonical_form(const TransferFunction& tf, Eigen::MatrixXd& A, Eigen::VectorXd& B, Eigen::RowVectorXd& c) {
-  const Eigen::Index m = tf.den.size() - 1;
-  const Eigen::VectorXd den = tf.den / tf.den[0];
-  A = Eigen::MatrixXd::Zero(m, m);
-  A.topRightCorner(m - 1, m - 1).setIdentity();
-  A.row(m - 1) = -den.tail(m).reverse().transpose();
-  B = Eigen::VectorXd::Zero(m);
-  B[m - 1] = 1;
-  c = Eigen::RowVectorXd::Zero(m);
-  c.head(tf.num.size()) = (tf.num / tf.den[0]).reverse().transpose();
-}
-
-double inertia_det(const double* t) { return t[0] * t[1] - t[2] * t[2]; }
 
 constexpr int kFilterOrder = 3;  // W_phi's order for every structure synthesis accepts
 constexpr int kLineSearchSteps = 40;
@@ -47,19 +32,17 @@ DiscreteMracController::DiscreteMracController(const RobotModel& model, const Mr
     Joint& J = joints_[static_cast<std::size_t>(i)];
     J.g = &gains_.joints.at(static_cast<std::size_t>(i));
     if (J.g->W_phi.den.size() != kFilterOrder + 1) throw std::logic_error("DiscreteMracController: W_phi must be of order 3");
-    Eigen::MatrixXd A;
-    Eigen::VectorXd B;
-    Eigen::RowVectorXd c;
-    canonical_form(J.g->W_m, A, B, c);
-    J.ref_order = static_cast<int>(A.rows());
+    CanonicalForm f = canonical_form(J.g->W_m);
+    if (f.A.rows() > 3) throw std::logic_error("DiscreteMracController: W_m has order 2 or 3");
+    J.ref_order = static_cast<int>(f.A.rows());
     J.ref_offset = offset;
     offset += J.ref_order + 4;  // reference model, w1, w2, q_hat, q_hat_dot
-    DiscreteLinear d = discretize(A, B, T, method);
+    DiscreteLinear d = discretize(f.A, f.B, T, method);
     J.ref_Phi = d.Phi;
     J.ref_Gamma = d.Gamma.col(0);
-    J.ref_c0 = c;
-    J.ref_c2 = c * A * A;
-    J.ref_c2b = (c * A * B)(0);
+    J.ref_c0 = f.c;
+    J.ref_c2 = f.c * f.A * f.A;
+    J.ref_c2b = (f.c * f.A * f.B)(0);
     d = discretize(Eigen::MatrixXd::Constant(1, 1, -J.g->lambda), Eigen::MatrixXd::Constant(1, 1, J.g->l), T, method);
     J.w_phi = d.Phi(0, 0);
     J.w_gamma = d.Gamma(0, 0);
@@ -69,17 +52,17 @@ DiscreteMracController::DiscreteMracController(const RobotModel& model, const Mr
     d = discretize(Ao, Bo, T, method);
     J.obs_Phi = d.Phi;
     J.obs_Gamma = d.Gamma;
-    canonical_form(J.g->W_phi, A, B, c);
-    d = discretize(A, B, T, method);
+    f = canonical_form(J.g->W_phi);
+    d = discretize(f.A, f.B, T, method);
     J.phi_Phi = d.Phi;
     J.phi_Gamma = d.Gamma.col(0);
-    J.phi_out = c.transpose();
+    J.phi_out = f.c.transpose();
   }
   z_offset_ = offset;
   s_offset_ = z_offset_ + n_ * p_ * kFilterOrder;
   th_offset_ = s_offset_ + (spec_.saturation == SaturationAdaptation::applied ? kFilterOrder * n_ : 0);
   num_states_ = th_offset_ + p_;
-  for (auto* v : {&v_, &ev_, &qhat_dot_, &deficit_, &u_last_, &q_}) v->setZero(n_);
+  for (auto* v : {&v_, &ev_, &qhat_dot_, &deficit_, &u_last_}) v->setZero(n_);
   theta_.setZero(p_);
   dtheta_.setZero(p_);
   Y_.setZero(n_, p_);
@@ -111,14 +94,15 @@ void DiscreteMracController::evaluate(const ControlInput&, const double*, double
 // theta_hat_{k+1} = theta_hat_k + T Proj(-Gamma zeta e_v), then back inside the projection's
 // reach and, with the physical projection, inside det M >= inertia_det_min (the segment from a
 // point inside to the Euler step crosses that convex set's boundary once: bisection).
-void DiscreteMracController::adapt(double* th) {
+void DiscreteMracController::adapt(double* x) {
+  double* th = x + th_offset_;
   const ProjectionSpec& pr = spec_.projection;
   for (int j = 0; j < p_; ++j) theta_[j] = th[j];
   for (int j = 0; j < p_; ++j) {
     double zeta_ev = 0;
     for (int i = 0; i < n_; ++i) {
       const Joint& J = joints_[static_cast<std::size_t>(i)];
-      const double* z = th - th_offset_ + z_offset_ + (i * p_ + j) * kFilterOrder;
+      const double* z = x + z_offset_ + (i * p_ + j) * kFilterOrder;
       zeta_ev += (J.phi_out[0] * z[0] + J.phi_out[1] * z[1] + J.phi_out[2] * z[2]) * ev_[i];
     }
     dtheta_[j] = project(th[j], -spec_.adaptation_sign * spec_.gamma[j] * zeta_ev, pr.lower[j], pr.upper[j], pr.delta[j]);
@@ -127,13 +111,14 @@ void DiscreteMracController::adapt(double* th) {
     project_two_link_inertia(th, spec_.gamma.data(), pr.inertia_det_min, pr.inertia_det_start, dtheta_.data());
   for (int j = 0; j < p_; ++j)
     th[j] = std::clamp(th[j] + T_ * dtheta_[j], pr.lower[j] - pr.delta[j], pr.upper[j] + pr.delta[j]);
-  if (pr.positive_definite_inertia && inertia_det(th) < pr.inertia_det_min && inertia_det(theta_.data()) >= pr.inertia_det_min) {
+  const bool left = two_link_inertia_det(th) < pr.inertia_det_min;
+  if (pr.positive_definite_inertia && left && two_link_inertia_det(theta_.data()) >= pr.inertia_det_min) {
     double inside = 0, outside = 1;
     double trial[3];
     for (int it = 0; it < kLineSearchSteps; ++it) {
       const double mid = 0.5 * (inside + outside);
       for (int j = 0; j < 3; ++j) trial[j] = theta_[j] + mid * (th[j] - theta_[j]);
-      (inertia_det(trial) >= pr.inertia_det_min ? inside : outside) = mid;
+      (two_link_inertia_det(trial) >= pr.inertia_det_min ? inside : outside) = mid;
     }
     for (int j = 0; j < p_; ++j) th[j] = theta_[j] + inside * (th[j] - theta_[j]);
   }
@@ -160,27 +145,16 @@ void DiscreteMracController::update(const ControlInput& in, double* x, Eigen::Ve
     for (int i = 0; i < n_; ++i)
       u[i] += spec_.comp_viscous[i] * qhat_dot_[i] +
               spec_.comp_coulomb[i] * smooth_sign(qhat_dot_[i], spec_.comp_velocity, spec_.comp_tanh);
-  bool at_limit = false;
-  if (spec_.saturation != SaturationAdaptation::computed)
-    for (int i = 0; i < n_; ++i) {
-      const double limit = torque_limit_[i];
-      deficit_[i] = limit > 0 ? std::clamp(u[i], -limit, limit) - u[i] : 0.0;
-      at_limit = at_limit || deficit_[i] != 0;
-    }
+  const bool at_limit =
+      spec_.saturation != SaturationAdaptation::computed && saturation_deficit(u, torque_limit_, deficit_);
   if (spec_.saturation == SaturationAdaptation::applied) {
-    if (at_limit) {
-      q_ = q;
-      model_.mass_matrix(theta_, q_, Dhat_);
-      llt_.compute(Dhat_);
-      if (llt_.info() == Eigen::Success) llt_.solveInPlace(deficit_);
-      else deficit_.setZero();
-    }
+    if (at_limit) deficit_acceleration(model_, theta_, q, Dhat_, llt_, deficit_);
     for (int i = 0; i < n_; ++i) {
       const double* s = x + s_offset_ + i * kFilterOrder;
       ev_[i] -= joints_[static_cast<std::size_t>(i)].phi_out.dot(Eigen::Map<const Eigen::Vector3d>(s));
     }
   }
-  if (!(at_limit && spec_.saturation == SaturationAdaptation::stop)) adapt(th);
+  if (!(at_limit && spec_.saturation == SaturationAdaptation::stop)) adapt(x);
   // Advance the linear parts over the period with their inputs held.
   for (int i = 0; i < n_; ++i) {
     const Joint& J = joints_[static_cast<std::size_t>(i)];

@@ -6,8 +6,8 @@
 
 #include "common/smooth_sign.h"
 #include "control/projection.h"
+#include "control/saturation.h"
 
-#include <algorithm>
 #include <stdexcept>
 
 namespace mrac {
@@ -46,25 +46,10 @@ int MracController::num_states() const {
   return 4 * n_ + n_ * p_ * kOrder + deficit + p_;
 }
 
-bool MracController::saturated(const Eigen::VectorXd& u) {
-  bool any = false;
-  for (int i = 0; i < n_; ++i) {
-    const double limit = torque_limit_[i];
-    deficit_[i] = limit > 0 ? std::clamp(u[i], -limit, limit) - u[i] : 0.0;
-    any = any || deficit_[i] != 0;
-  }
-  return any;
-}
-
 // The saturation deficit as the virtual error sees it: s = W_phi[D_hat^-1 (sat(u) - u)] per
 // joint (docs/theory.md, "Adaptation under saturation"). ev_ is corrected by its output.
-void MracController::deficit_filters(const double* s, double* ds) {
-  if (deficit_.squaredNorm() > 0) {
-    model_.mass_matrix(theta_, q_, Dhat_);
-    llt_.compute(Dhat_);
-    if (llt_.info() == Eigen::Success) llt_.solveInPlace(deficit_);
-    else deficit_.setZero();  // D_hat not positive definite: no model to map the deficit with
-  }
+void MracController::deficit_filters(const Eigen::VectorXd& q, const double* s, double* ds) {
+  if (deficit_.squaredNorm() > 0) deficit_acceleration(model_, theta_, q, Dhat_, llt_, deficit_);
   for (int i = 0; i < n_; ++i) {
     const double* a = phi_den_[static_cast<std::size_t>(i)].data();
     const double* b = phi_num_[static_cast<std::size_t>(i)].data();
@@ -121,11 +106,11 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
       u[i] += spec_.comp_viscous[i] * qhat_dot_[i] +
               spec_.comp_coulomb[i] * smooth_sign(qhat_dot_[i], spec_.comp_velocity, spec_.comp_tanh);
   }
-  const bool at_limit = spec_.saturation != SaturationAdaptation::computed && saturated(u);
+  const bool at_limit =
+      spec_.saturation != SaturationAdaptation::computed && saturation_deficit(u, torque_limit_, deficit_);
   if (spec_.saturation == SaturationAdaptation::applied) {
-    q_ = q;
     if (!at_limit) deficit_.setZero();
-    deficit_filters(x + 4 * n_ + n_ * p_ * kOrder, dx + 4 * n_ + n_ * p_ * kOrder);
+    deficit_filters(q, x + 4 * n_ + n_ * p_ * kOrder, dx + 4 * n_ + n_ * p_ * kOrder);
   }
   // zeta = W_phi[Y^T] (38): one third-order filter per (joint i, parameter j) with input Y(i, j),
   // in controllable canonical form, written out: this is the right-hand side's hot spot.

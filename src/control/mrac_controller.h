@@ -34,8 +34,7 @@ class MracController final : public Controller {
   Eigen::VectorXd q_, qhat_dot_, v_, ev_, theta_, zeta_ev_, deficit_;
   Eigen::MatrixXd Y_, Dhat_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
-  bool saturated(const Eigen::VectorXd& u);  // fills deficit_ = sat(u) - u
-  void deficit_filters(const double* s, double* ds);
+  void deficit_filters(const Eigen::VectorXd& q, const double* s, double* ds);
 };
 
 }  // namespace mrac

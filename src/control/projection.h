@@ -20,9 +20,11 @@ inline double project(double theta_hat, double phi, double a, double b, double d
 // direction of the Lyapunov function: theta_tilde' Gamma^-1 (Proj - dth) <= 0 on a convex set,
 // and {m >= c, t2 > 0} is convex), fully at m <= m_min and linearly less up to m_start, so m
 // never falls below m_min. Needs m_start > m_min > 0.
+inline double two_link_inertia_det(const double* t) { return t[0] * t[1] - t[2] * t[2]; }
+
 inline void project_two_link_inertia(const double* th, const double* gamma, double m_min, double m_start,
                                      double* dth) {
-  const double m = th[0] * th[1] - th[2] * th[2];
+  const double m = two_link_inertia_det(th);
   if (m >= m_start) return;
   const double g[3] = {th[1], th[0], -2 * th[2]};  // gradient of m in (t1, t2, t3)
   const double rate = g[0] * dth[0] + g[1] * dth[1] + g[2] * dth[2];

@@ -34,20 +34,14 @@ struct ReferenceModel {
 
 ReferenceModel realize(const TransferFunction& W_m_raw, const std::string& where) {
   const TransferFunction W = normalize_reference_model(W_m_raw, where);
+  const CanonicalForm f = canonical_form(W);
   ReferenceModel rm;
-  const int m = W.order();
-  rm.order = m;
-  rm.a = W.den.tail(m).reverse();
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, m);
-  A.topRightCorner(m - 1, m - 1).setIdentity();
-  A.row(m - 1) = -rm.a.transpose();
-  Eigen::VectorXd B = Eigen::VectorXd::Zero(m);
-  B[m - 1] = 1;
-  rm.c0 = Eigen::RowVectorXd::Zero(m);
-  rm.c0.head(W.num.size()) = W.num.reverse().transpose();
-  rm.c1 = rm.c0 * A;
-  rm.c2 = rm.c1 * A;
-  rm.c2b = rm.c1 * B;
+  rm.order = W.order();
+  rm.a = -f.A.row(rm.order - 1).transpose();
+  rm.c0 = f.c;
+  rm.c1 = rm.c0 * f.A;
+  rm.c2 = rm.c1 * f.A;
+  rm.c2b = rm.c1 * f.B;
   return rm;
 }
 
@@ -111,7 +105,7 @@ class ClosedLoop {
   // Called before integrating [t0, t1]: the pieces of piecewise signals are those of the
   // segment's inside, so a jump at t0 or t1 never leaks into it; plant parameters and sampled
   // values are frozen for the segment.
-  void begin_segment(State& x, double t0, double t1) {
+  void begin_segment(const State& x, double t0, double t1) {
     segment_mid_ = 0.5 * (t0 + t1);
     if (s_.payload_time >= 0 && t0 >= s_.payload_time && !payload_applied_) {
       theta_plant_ = d_.robot.theta + s_.payload_delta_theta;
@@ -181,7 +175,7 @@ class ClosedLoop {
     return std::abs(t - k * s_.sampling_period) <= 1e-9 * std::max(1.0, t);
   }
 
-  void sample(State& x, double t) {
+  void sample(const State& x, double t) {
     for (int i = 0; i < n_; ++i) {
       double y = x[static_cast<std::size_t>(i)];
       if (s_.noise_std[i] > 0) y += std::normal_distribution<double>(0.0, s_.noise_std[i])(rng_);

@@ -3,6 +3,7 @@
 // file round-trips exactly; reset and save/restore give a bumpless restart; a bad file is named.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -140,6 +141,34 @@ TEST(Runtime, ExportRefusesWhatTheRuntimeCannotRun) {
             std::string::npos)
       << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/out"));
+}
+
+// examples/runtime_loop.cpp integrates the plant by RK4 (10 steps per sample), mrac simulate by
+// dopri5 at rtol 1e-6; it prints theta_hat to 4 decimals. 1e-3 covers both (measured: equal to
+// the printed digits).
+constexpr double kPlantIntegrators = 1e-3;
+
+TEST(RuntimeExample, TheControlLoopEndsWhereSimulateDoes) {
+  const Design d = sampled("data/paper/mrac.json", "zoh");
+  const std::string dir = temp_dir("runtime_example");
+  {
+    std::ofstream out(dir + "/runtime.txt");
+    write_runtime_parameters(runtime_parameters(d), out);
+  }
+  FILE* pipe = popen((std::string(MRAC_RUNTIME_LOOP) + " " + dir + "/runtime.txt 10").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  char buffer[512] = {0};
+  const std::string line = std::fgets(buffer, sizeof buffer, pipe) ? buffer : "";
+  ASSERT_EQ(pclose(pipe), 0) << line;
+  const auto at = line.find("theta_hat = (");
+  ASSERT_NE(at, std::string::npos) << line;
+  Eigen::VectorXd printed(5);
+  ASSERT_EQ(std::sscanf(line.c_str() + at, "theta_hat = (%lf, %lf, %lf, %lf, %lf)", &printed[0], &printed[1], &printed[2],
+                        &printed[3], &printed[4]),
+            5)
+      << line;
+  const SimulationResult r = simulate(d);
+  EXPECT_TRUE(matrices_near(printed, r.final_theta_hat, kPlantIntegrators)) << line;
 }
 
 }  // namespace
