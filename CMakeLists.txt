@@ -23,7 +23,9 @@ add_library(mrac_runtime
   src/runtime/runtime.cpp
   src/control/discrete_mrac.cpp
   src/control/discretization.cpp
+  src/control/physical_projection.cpp
   src/robot/two_link_planar.cpp
+  src/robot/pseudo_inertia.cpp
   src/common/transfer_function.cpp
 )
 add_library(mrac::runtime ALIAS mrac_runtime)

@@ -11,6 +11,7 @@ add_executable(mrac_tests
 )
 include(${CMAKE_CURRENT_SOURCE_DIR}/identify/tests.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/sim/tests.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/control/tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/reliability/tests.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/tune/tests.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/robot/tests.cmake OPTIONAL)

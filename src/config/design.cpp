@@ -13,6 +13,7 @@
 #include "config/json_reader.h"
 #include "io/csv.h"
 #include "robot/chain_model.h"
+#include "control/physical_projection.h"
 #include "control/projection.h"
 #include "robot/inertia_check.h"
 #include "robot/robot_model.h"
@@ -334,6 +335,40 @@ void read_inertia_projection(ObjectReader& r, const RobotSpec& robot, bool avail
   spec.inertia_det_start = std::min(2 * spec.inertia_det_min, 0.5 * (spec.inertia_det_min + det));
 }
 
+// The chain's MRAC starts from a theta_hat0 that some physical bodies have.
+void require_physical_lift(const SerialChain& chain, const BaseParameters& base, const Eigen::VectorXd& theta_hat0,
+                           double margin, const std::string& path) {
+  const PhysicalLift lift = lift_to_physical(base.K, chain.standard_parameters(), theta_hat0, margin);
+  if (lift.body < 0 && lift.armature < 0) return;
+  const auto names = chain.standard_parameter_names();
+  const std::string what = lift.body >= 0
+      ? "body " + names[static_cast<std::size_t>(10 * lift.body)].substr(2) + "'s smallest pseudo-inertia eigenvalue"
+      : "the armature " + names[static_cast<std::size_t>(10 * chain.dof() + lift.armature)];
+  fail(path, "gives an initial estimate that no physically consistent bodies have: " + what + " is " +
+                 format_number(lift.value) + ", below its floor " + format_number(lift.floor) +
+                 " (controller.projection.consistency_margin x the description's) for every standard parameter set "
+                 "the search found with these base parameters; start nearer the description, or set "
+                 "controller.projection.physically_consistent false");
+}
+
+// A chain's MRAC: estimates kept physically consistent (on by default).
+void read_physical_projection(ObjectReader& r, bool available, ProjectionSpec& spec) {
+  if (!available) {
+    auto on = r.find("physically_consistent");
+    require((!on || !on->boolean()) && !r.has("consistency_margin"), r.child_path("physically_consistent"),
+            "true is available for the MRAC of a serial chain only (the two-link arm has positive_definite_inertia)");
+    return;
+  }
+  auto on = r.find("physically_consistent");
+  spec.physically_consistent = on ? on->boolean() : true;
+  if (auto m = r.find("consistency_margin")) {
+    require(spec.physically_consistent, m->path(), "needs physically_consistent true");
+    spec.consistency_margin = positive(*m);
+    require(spec.consistency_margin < 1, m->path(),
+            "must be below 1 (a fraction of each body's nominal smallest pseudo-inertia eigenvalue)");
+  }
+}
+
 // inertia_projection: the controller computes its torque with D(q, theta_hat) (the MRAC), so the
 // bounds are checked for an indefinite inertia, and the two-link arm's projection is offered.
 ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int p, const std::string& directory,
@@ -379,24 +414,31 @@ ProjectionSpec read_projection(ObjectReader& parent, const RobotSpec& robot, int
     spec.delta = default_delta(spec);
   }
   read_inertia_projection(r, robot, inertia_projection && robot.model == "two_link_planar", spec);
+  read_physical_projection(r, inertia_projection && robot.chain != nullptr, spec);
   // (The effective design states the bounds themselves, below, whichever way they were given.)
-  if (default_bounds && robot.chain && inertia_projection && !r.has("delta")) physical_default_scale(robot, spec);
+  if (default_bounds && robot.chain && inertia_projection && !r.has("delta") && !spec.physically_consistent)
+    physical_default_scale(robot, spec);
   if (node) r.finish();
   // Only the MRAC computes its torque with D(q, theta_hat); the baseline's D_hat is fixed at theta_hat0.
-  if (inertia_projection && !spec.positive_definite_inertia && robot.model != "")
+  if (inertia_projection && !spec.positive_definite_inertia && !spec.physically_consistent && robot.model != "")
     if (const auto bad = indefinite_in_reach(robot, spec))
       warn(path + ": the bounds widened by delta let theta_hat reach " +
            (p <= 8 ? format_vector(bad->theta) : std::string("a corner of the bounds")) +
            ", where D(q) is not positive definite (smallest eigenvalue " + format_number(bad->min_eigenvalue) +
            " at q = " + format_vector(bad->q) + " rad): the torque law would use a non-physical inertia; "
            "narrow the bounds or delta" +
-           (robot.model == "two_link_planar" ? std::string(", or set positive_definite_inertia true") : std::string()));
+           (robot.model == "two_link_planar" ? std::string(", or set positive_definite_inertia true")
+                                              : std::string(", or set physically_consistent true")));
   // The effective design states the bounds that were used, whichever way they were given.
   {
     Json effective{{"lower", to_json(spec.lower)}, {"upper", to_json(spec.upper)}, {"delta", to_json(spec.delta)}};
     if (inertia_projection && robot.model == "two_link_planar") {
       effective["positive_definite_inertia"] = spec.positive_definite_inertia;
       if (spec.positive_definite_inertia) effective["inertia_det_min"] = spec.inertia_det_min;
+    }
+    if (inertia_projection && robot.chain) {
+      effective["physically_consistent"] = spec.physically_consistent;
+      if (spec.physically_consistent) effective["consistency_margin"] = spec.consistency_margin;
     }
     if (node && node->twin()) *node->twin() = effective;
     else if (!node) parent.record("projection", effective);
@@ -772,6 +814,9 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
                 format_number(det) + ", theta2 = " + format_number(t[1]) + "; needs theta2 > 0 and theta1 theta2 - theta3^2 > "
                 "controller.projection.inertia_det_min = " + format_number(controller->mrac.projection.inertia_det_min) + ")");
   }
+  if (controller && controller->type == "mrac" && controller->mrac.projection.physically_consistent && robot.chain)
+    require_physical_lift(*robot.chain, *robot.chain_base, s.theta_hat0, controller->mrac.projection.consistency_margin,
+                          r.child_path(th ? "theta_hat0" : "theta_hat0_scale"));
   if (auto integ = r.find("integrator")) {
     ObjectReader ir(*integ);
     s.integrator = ir.string("method", "dopri5");

@@ -25,6 +25,11 @@ struct ProjectionSpec {
   // (docs/theory.md, "Physical estimates"). It starts to act below inertia_det_start.
   bool positive_definite_inertia = false;
   double inertia_det_min = 0, inertia_det_start = 0;  // [kg^2 m^4]
+  // Serial chain: the estimate is carried as standard parameters kept physically consistent
+  // (control/physical_projection.h): every body's pseudo-inertia eigenvalue and every armature at
+  // or above consistency_margin x the nominal's.
+  bool physically_consistent = false;
+  double consistency_margin = 0.1;
 };
 
 // What the adaptation does while a joint's computed torque exceeds its limit (docs/theory.md,

@@ -1,11 +1,14 @@
 #include "control/baseline_controllers.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "common/error.h"
 #include "control/discrete_mrac.h"
 #include "control/mrac_controller.h"
+#include "control/physical_projection.h"
 #include "control/projection.h"
+#include "robot/chain_model.h"
 #include "synth/design_synthesis.h"
 
 namespace mrac {
@@ -85,6 +88,19 @@ void ComputedTorqueController::evaluate(const ControlInput& in, const double*, d
   u.noalias() = Y_ * theta_;
 }
 
+PhysicalEstimate physical_estimate(const RobotModel& model, const MracSpec& spec, const Eigen::VectorXd& theta_hat0) {
+  const auto* chain = dynamic_cast<const ChainRobotModel*>(&model);
+  if (!chain) throw std::logic_error("physically consistent estimates need a serial chain");
+  const Eigen::VectorXd nominal = chain->chain().standard_parameters();
+  const double margin = spec.projection.consistency_margin;
+  PhysicalLift lift = lift_to_physical(chain->base().K, nominal, theta_hat0, margin);
+  if (lift.body >= 0 || lift.armature >= 0) throw std::logic_error("theta_hat0 has no physically consistent lift");
+  PhysicalEstimate e;
+  e.projection = std::make_shared<const ChainPhysicalProjection>(chain->base().K, nominal, spec.gamma, spec.projection, margin);
+  e.pi_hat0 = std::move(lift.pi);
+  return e;
+}
+
 std::unique_ptr<Controller> make_controller(const Design& design, const RobotModel& model) {
   const std::string where = design.source + ": controller";
   if (!design.has_controller) fail(where, "is required for simulation but missing");
@@ -94,12 +110,14 @@ std::unique_ptr<Controller> make_controller(const Design& design, const RobotMod
     if (c.mrac.L1.size() != model.dof())
       fail(where + ".observer", "is required for simulation (mrac synth does not use it): {\"L1\": ..., \"L2\": ...} "
                                 "or {\"bandwidth\": ..., \"damping\": ...}");
+    PhysicalEstimate physical;
+    if (c.mrac.projection.physically_consistent) physical = physical_estimate(model, c.mrac, theta0);
     if (design.scenario.discretization)
       return std::make_unique<DiscreteMracController>(model, c.mrac, synthesize_design(design), theta0,
                                                       design.scenario.torque_limit, design.scenario.sampling_period,
-                                                      *design.scenario.discretization);
+                                                      *design.scenario.discretization, &physical);
     return std::make_unique<MracController>(model, c.mrac, synthesize_design(design), theta0,
-                                            design.scenario.torque_limit);
+                                            design.scenario.torque_limit, &physical);
   }
   if (c.type == "hajjir_schwartz") return std::make_unique<HajjirSchwartzController>(model, c.hajjir_schwartz, theta0);
   return std::make_unique<ComputedTorqueController>(model, c.computed_torque, design.robot.theta);

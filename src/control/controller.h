@@ -45,4 +45,10 @@ class Controller {
 // Synthesizes the MRAC gains. Throws InputError on an invalid design.
 std::unique_ptr<Controller> make_controller(const Design& design, const RobotModel& model);
 
+// For an MRAC whose projection is physically_consistent: the projection of the chain that model
+// is (a ChainRobotModel), with theta_hat0 lifted to pi_hat0. Throws std::logic_error when model is
+// no chain or theta_hat0 has no admissible lift (the design loader refuses both, naming the path).
+struct PhysicalEstimate;
+PhysicalEstimate physical_estimate(const RobotModel& model, const MracSpec& spec, const Eigen::VectorXd& theta_hat0);
+
 }  // namespace mrac

@@ -18,13 +18,23 @@ constexpr int kLineSearchSteps = 40;
 
 DiscreteMracController::DiscreteMracController(const RobotModel& model, const MracSpec& spec,
                                                const SynthesisResult& gains, const Eigen::VectorXd& theta_hat0,
-                                               const Eigen::VectorXd& torque_limit, double T, Discretization method)
+                                               const Eigen::VectorXd& torque_limit, double T, Discretization method,
+                                               const PhysicalEstimate* physical)
     : model_(model), spec_(spec), gains_(gains), theta_hat0_(theta_hat0),
       torque_limit_(torque_limit.size() == model.dof() ? torque_limit : Eigen::VectorXd::Zero(model.dof())), T_(T),
       llt_(model.dof()) {
   if (!(T > 0)) throw std::logic_error("DiscreteMracController: the sample period must be > 0");
   n_ = model.dof();
   p_ = model.num_parameters();
+  e_ = p_;
+  estimate0_ = theta_hat0;
+  if (spec.projection.physically_consistent) {
+    if (!physical || !physical->projection)
+      throw std::logic_error("DiscreteMracController: physically consistent estimates need their projection");
+    physical_ = std::make_unique<ChainPhysicalProjection>(*physical->projection);
+    estimate0_ = physical->pi_hat0;
+    e_ = physical_->num_standard();
+  }
   if ((torque_limit_.array() <= 0).all()) spec_.saturation = SaturationAdaptation::computed;
   int offset = 0;
   joints_.resize(static_cast<std::size_t>(n_));
@@ -61,10 +71,12 @@ DiscreteMracController::DiscreteMracController(const RobotModel& model, const Mr
   z_offset_ = offset;
   s_offset_ = z_offset_ + n_ * p_ * kFilterOrder;
   th_offset_ = s_offset_ + (spec_.saturation == SaturationAdaptation::applied ? kFilterOrder * n_ : 0);
-  num_states_ = th_offset_ + p_;
+  num_states_ = th_offset_ + e_;
   for (auto* v : {&v_, &ev_, &qhat_dot_, &deficit_, &u_last_}) v->setZero(n_);
   theta_.setZero(p_);
-  dtheta_.setZero(p_);
+  dtheta_.setZero(e_);
+  descent_.setZero(p_);
+  previous_.setZero(e_);
   Y_.setZero(n_, p_);
   Dhat_.setZero(n_, n_);
 }
@@ -72,11 +84,12 @@ DiscreteMracController::DiscreteMracController(const RobotModel& model, const Mr
 void DiscreteMracController::initial_state(double* x) const {
   Eigen::Map<Eigen::VectorXd> all(x, num_states_);
   all.setZero();  // as the continuous controller: everything at rest (docs/theory.md)
-  all.tail(p_) = theta_hat0_;
+  all.tail(e_) = estimate0_;
 }
 
 void DiscreteMracController::theta_hat(const double* x, Eigen::VectorXd& out) const {
-  out = Eigen::Map<const Eigen::VectorXd>(x + th_offset_, p_);
+  if (physical_) physical_->base(x + th_offset_, out);
+  else out = Eigen::Map<const Eigen::VectorXd>(x + th_offset_, p_);
 }
 
 void DiscreteMracController::velocity_estimate(const ControlInput&, const double* x, Eigen::VectorXd& out) const {
@@ -97,6 +110,10 @@ void DiscreteMracController::evaluate(const ControlInput&, const double*, double
 void DiscreteMracController::adapt(double* x) {
   double* th = x + th_offset_;
   const ProjectionSpec& pr = spec_.projection;
+  if (physical_) {
+    adapt_physical(x);
+    return;
+  }
   for (int j = 0; j < p_; ++j) theta_[j] = th[j];
   for (int j = 0; j < p_; ++j) {
     double zeta_ev = 0;
@@ -124,6 +141,34 @@ void DiscreteMracController::adapt(double* x) {
   }
 }
 
+// A chain's physical estimate: pi_hat_{k+1} = pi_hat_k + T Proj(...), the step shortened (by
+// bisection, the admissible set being convex and pi_hat_k in it) to end inside the box's reach and
+// above every body's and armature's floor.
+void DiscreteMracController::adapt_physical(double* x) {
+  double* th = x + th_offset_;
+  for (int j = 0; j < p_; ++j) {
+    double zeta_ev = 0;
+    for (int i = 0; i < n_; ++i) {
+      const Joint& J = joints_[static_cast<std::size_t>(i)];
+      const double* z = x + z_offset_ + (i * p_ + j) * kFilterOrder;
+      zeta_ev += (J.phi_out[0] * z[0] + J.phi_out[1] * z[1] + J.phi_out[2] * z[2]) * ev_[i];
+    }
+    descent_[j] = -spec_.adaptation_sign * zeta_ev;
+  }
+  physical_->rate(th, theta_, descent_, dtheta_.data());
+  Eigen::Map<Eigen::VectorXd> pi(th, e_);
+  previous_ = pi;
+  pi += T_ * dtheta_;
+  if (physical_->admissible(th) || !physical_->admissible(previous_.data())) return;
+  double inside = 0, outside = 1;
+  for (int it = 0; it < kLineSearchSteps; ++it) {
+    const double mid = 0.5 * (inside + outside);
+    pi = previous_ + (mid * T_) * dtheta_;
+    (physical_->admissible(th) ? inside : outside) = mid;
+  }
+  pi = previous_ + (inside * T_) * dtheta_;
+}
+
 void DiscreteMracController::update(const ControlInput& in, double* x, Eigen::VectorXd& u) {
   const Eigen::VectorXd& q = in.q;
   double* th = x + th_offset_;
@@ -138,7 +183,8 @@ void DiscreteMracController::update(const ControlInput& in, double* x, Eigen::Ve
     qhat_dot_[i] = w[3];
     ev_[i] = v_[i] - qd_ddot;                                            // eq. (34)
   }
-  for (int j = 0; j < p_; ++j) theta_[j] = th[j];
+  if (physical_) physical_->base(th, theta_);
+  else for (int j = 0; j < p_; ++j) theta_[j] = th[j];
   model_.regressor(q, qhat_dot_, v_, Y_);
   u.noalias() = Y_ * theta_;                                              // eqs. (24)-(25)
   if (spec_.comp_viscous.size() == n_)

@@ -8,13 +8,17 @@
 // det M >= inertia_det_min. docs/theory.md, "Discrete-time controller".
 // State layout (one vector, so the simulator logs it as any controller's): per joint the
 // reference model, w1, w2, q_hat, q_hat_dot, then the zeta filters (3 n p), the deficit filters
-// (3 n, "applied" only), theta_hat (p). No allocation in update() or evaluate().
+// (3 n, "applied" only), theta_hat (p) or, for a chain's physically consistent estimate, pi_hat
+// (11 n; control/physical_projection.h). No allocation in update() or evaluate().
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <vector>
 
+#include <memory>
+
 #include "control/controller.h"
+#include "control/physical_projection.h"
 #include "control/discretization.h"
 #include "synth/mrac_synthesis.h"
 
@@ -25,7 +29,8 @@ class DiscreteMracController final : public Controller {
   // T: sample period [s] > 0. torque_limit: per joint [N m], 0 for none.
   DiscreteMracController(const RobotModel& model, const MracSpec& spec, const SynthesisResult& gains,
                          const Eigen::VectorXd& theta_hat0, const Eigen::VectorXd& torque_limit, double T,
-                         Discretization method);
+                         Discretization method,
+                         const PhysicalEstimate* physical = nullptr);
   std::string name() const override { return "mrac"; }
   int num_states() const override { return num_states_; }
   void initial_state(double* x) const override;
@@ -53,14 +58,17 @@ class DiscreteMracController final : public Controller {
   MracSpec spec_;
   SynthesisResult gains_;
   Eigen::VectorXd theta_hat0_, torque_limit_;
+  std::unique_ptr<ChainPhysicalProjection> physical_;  // null: theta_hat is the state
+  Eigen::VectorXd estimate0_;  // theta_hat0, or its physical pi_hat0
   double T_;
-  int n_ = 0, p_ = 0, num_states_ = 0, z_offset_ = 0, s_offset_ = 0, th_offset_ = 0;
+  int n_ = 0, p_ = 0, e_ = 0, num_states_ = 0, z_offset_ = 0, s_offset_ = 0, th_offset_ = 0;
   std::vector<Joint> joints_;
   // Scratch, sized once.
-  Eigen::VectorXd v_, ev_, qhat_dot_, theta_, dtheta_, deficit_, u_last_;
+  Eigen::VectorXd v_, ev_, qhat_dot_, theta_, dtheta_, deficit_, u_last_, descent_, previous_;
   Eigen::MatrixXd Y_, Dhat_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   void adapt(double* x);  // theta_hat in x to the next sample
+  void adapt_physical(double* x);
 };
 
 }  // namespace mrac

@@ -13,12 +13,22 @@
 namespace mrac {
 
 MracController::MracController(const RobotModel& model, const MracSpec& spec, const SynthesisResult& gains,
-                               const Eigen::VectorXd& theta_hat0, const Eigen::VectorXd& torque_limit)
+                               const Eigen::VectorXd& theta_hat0, const Eigen::VectorXd& torque_limit,
+                               const PhysicalEstimate* physical)
     : model_(model), spec_(spec), gains_(gains), theta_hat0_(theta_hat0),
       torque_limit_(torque_limit.size() == model.dof() ? torque_limit : Eigen::VectorXd::Zero(model.dof())),
       llt_(model.dof()) {
   n_ = model.dof();
   p_ = model.num_parameters();
+  e_ = p_;
+  estimate0_ = theta_hat0;
+  if (spec.projection.physically_consistent) {
+    if (!physical || !physical->projection)
+      throw std::logic_error("MracController: physically consistent estimates need their projection");
+    physical_ = std::make_unique<ChainPhysicalProjection>(*physical->projection);
+    estimate0_ = physical->pi_hat0;
+    e_ = physical_->num_standard();
+  }
   for (const auto& g : gains.joints) {
     // Delta(s) of eq. (23) is cubic for every structure synthesis accepts: W_phi has order 3.
     if (g.W_phi.den.size() != kOrder + 1) throw std::logic_error("MracController: W_phi must be of order 3");
@@ -29,13 +39,13 @@ MracController::MracController(const RobotModel& model, const MracSpec& spec, co
     phi_den_.push_back(den.tail(kOrder).reverse());  // a0, a1, ..., a_{m-1}
     phi_num_.push_back(num.reverse());           // b0, b1, ..., b_{m-1}
   }
-  q_.resize(n_);
   qhat_dot_.resize(n_);
   v_.resize(n_);
   ev_.resize(n_);
   theta_.resize(p_);
   Y_.resize(n_, p_);
   zeta_ev_.resize(p_);
+  descent_.resize(p_);
   deficit_.setZero(n_);
   Dhat_.setZero(n_, n_);
   if ((torque_limit_.array() <= 0).all()) spec_.saturation = SaturationAdaptation::computed;  // nothing saturates
@@ -43,7 +53,7 @@ MracController::MracController(const RobotModel& model, const MracSpec& spec, co
 
 int MracController::num_states() const {
   const int deficit = spec_.saturation == SaturationAdaptation::applied ? kOrder * n_ : 0;
-  return 4 * n_ + n_ * p_ * kOrder + deficit + p_;
+  return 4 * n_ + n_ * p_ * kOrder + deficit + e_;
 }
 
 // The saturation deficit as the virtual error sees it: s = W_phi[D_hat^-1 (sat(u) - u)] per
@@ -65,11 +75,13 @@ void MracController::deficit_filters(const Eigen::VectorXd& q, const double* s, 
 void MracController::initial_state(double* x) const {
   Eigen::Map<Eigen::VectorXd> all(x, num_states());
   all.setZero();  // filters, observer and zeta at rest (docs/theory.md, "Initial states")
-  all.tail(p_) = theta_hat0_;
+  all.tail(e_) = estimate0_;
 }
 
 void MracController::theta_hat(const double* x, Eigen::VectorXd& out) const {
-  out = Eigen::Map<const Eigen::VectorXd>(x + num_states() - p_, p_);
+  const double* estimate = x + num_states() - e_;
+  if (physical_) physical_->base(estimate, out);
+  else out = Eigen::Map<const Eigen::VectorXd>(estimate, p_);
 }
 
 void MracController::velocity_estimate(const ControlInput&, const double* x, Eigen::VectorXd& out) const {
@@ -82,7 +94,7 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
   const double* qhat = x + 2 * n_;
   const double* qhat_dot = x + 3 * n_;
   const double* z = x + 4 * n_;
-  const int th_offset = num_states() - p_;
+  const int th_offset = num_states() - e_;
   const double* th = x + th_offset;
   double* dz = dx + 4 * n_;
   double* dth = dx + th_offset;
@@ -98,7 +110,8 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
     qhat_dot_[i] = qhat_dot[i];
     ev_[i] = v_[i] - in.qd_ddot[i];                                          // eq. (34)
   }
-  for (int j = 0; j < p_; ++j) theta_[j] = th[j];
+  if (physical_) physical_->base(th, theta_);
+  else for (int j = 0; j < p_; ++j) theta_[j] = th[j];
   model_.regressor(q, qhat_dot_, v_, Y_);
   for (int i = 0; i < n_; ++i) u[i] = Y_.row(i).dot(theta_);               // eqs. (24)-(25)
   if (spec_.comp_viscous.size() == n_) {  // known friction, at the estimated velocity
@@ -131,12 +144,17 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
     }
   }
   const ProjectionSpec& pr = spec_.projection;
-  for (int j = 0; j < p_; ++j)
-    dth[j] = project(th[j], -spec_.adaptation_sign * spec_.gamma[j] * zeta_ev_[j], pr.lower[j], pr.upper[j], pr.delta[j]);
+  if (physical_) {
+    descent_ = -spec_.adaptation_sign * zeta_ev_;
+    physical_->rate(th, theta_, descent_, dth);
+  } else {
+    for (int j = 0; j < p_; ++j)
+      dth[j] = project(th[j], -spec_.adaptation_sign * spec_.gamma[j] * zeta_ev_[j], pr.lower[j], pr.upper[j], pr.delta[j]);
+  }
   if (pr.positive_definite_inertia)
     project_two_link_inertia(th, spec_.gamma.data(), pr.inertia_det_min, pr.inertia_det_start, dth);
   if (at_limit && spec_.saturation == SaturationAdaptation::stop)
-    for (int j = 0; j < p_; ++j) dth[j] = 0;
+    for (int j = 0; j < e_; ++j) dth[j] = 0;
 }
 
 }  // namespace mrac

@@ -1,11 +1,15 @@
 // The paper's MRAC (section 3). State: w1, w2 (n each), observer qhat, qhat_dot (n each),
 // zeta filter states (3 n p: W_phi has order 3), with spec.saturation == applied the filters of
-// the saturation deficit (3 n), theta_hat (p).
+// the saturation deficit (3 n), theta_hat (p), or for a chain with projection.physically_consistent
+// the standard parameters pi_hat (11 n) whose K pi_hat is theta_hat (control/physical_projection.h).
 #pragma once
 
 #include <Eigen/Cholesky>
 
+#include <memory>
+
 #include "control/controller.h"
+#include "control/physical_projection.h"
 #include "synth/mrac_synthesis.h"
 
 namespace mrac {
@@ -13,7 +17,8 @@ namespace mrac {
 class MracController final : public Controller {
  public:
   MracController(const RobotModel& model, const MracSpec& spec, const SynthesisResult& gains,
-                 const Eigen::VectorXd& theta_hat0, const Eigen::VectorXd& torque_limit);
+                 const Eigen::VectorXd& theta_hat0, const Eigen::VectorXd& torque_limit,
+                 const PhysicalEstimate* physical = nullptr);  // required with physically_consistent
   std::string name() const override { return "mrac"; }
   int num_states() const override;
   void initial_state(double* x) const override;
@@ -26,12 +31,14 @@ class MracController final : public Controller {
   MracSpec spec_;
   SynthesisResult gains_;
   Eigen::VectorXd theta_hat0_;
+  std::unique_ptr<ChainPhysicalProjection> physical_;  // null: theta_hat is the state
+  Eigen::VectorXd estimate0_;  // the initial estimate state: theta_hat0, or its physical pi_hat0
   Eigen::VectorXd torque_limit_;  // [N m] per joint, 0: none (the actuators' limits, known to the controller)
   static constexpr int kOrder = 3;  // of W_phi, hence of each zeta filter
-  int n_ = 0, p_ = 0;
+  int n_ = 0, p_ = 0, e_ = 0;  // joints, parameters, estimate states (p or 11 n)
   std::vector<Eigen::VectorXd> phi_den_, phi_num_;  // ascending: a0..a_{m-1}, b0..b_{m-1}
   // Scratch, sized once.
-  Eigen::VectorXd q_, qhat_dot_, v_, ev_, theta_, zeta_ev_, deficit_;
+  Eigen::VectorXd qhat_dot_, v_, ev_, theta_, zeta_ev_, deficit_, descent_;
   Eigen::MatrixXd Y_, Dhat_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   void deficit_filters(const Eigen::VectorXd& q, const double* s, double* ds);

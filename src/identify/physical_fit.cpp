@@ -1,5 +1,7 @@
 #include "identify/physical_fit.h"
 
+#include "robot/pseudo_inertia.h"
+
 #include <ceres/ceres.h>
 
 #include <Eigen/Cholesky>
@@ -36,17 +38,6 @@ void log_cholesky_to_pi(const T* x, T* pi) {
   pi[1] = J[0][3], pi[2] = J[1][3], pi[3] = J[2][3];
   pi[4] = tr - J[0][0], pi[5] = -J[0][1], pi[6] = -J[0][2];
   pi[7] = tr - J[1][1], pi[8] = -J[1][2], pi[9] = tr - J[2][2];
-}
-
-Eigen::Matrix4d pseudo_inertia(const Vector10d& p) {
-  Eigen::Matrix3d I;
-  I << p[4], p[5], p[6], p[5], p[7], p[8], p[6], p[8], p[9];
-  Eigen::Matrix4d J;
-  J.topLeftCorner<3, 3>() = 0.5 * I.trace() * Eigen::Matrix3d::Identity() - I;
-  J.topRightCorner<3, 1>() = p.segment<3>(1);
-  J.bottomLeftCorner<1, 3>() = p.segment<3>(1).transpose();
-  J(3, 3) = p[0];
-  return J;
 }
 
 // Residuals R phi(x) - c of the compressed regression, and the prior.
@@ -95,13 +86,13 @@ Vector10d default_body(const Vector10d& nominal) {
 }  // namespace
 
 double pseudo_inertia_min_eigenvalue(const Vector10d& pi_i) {
-  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(pseudo_inertia(pi_i), Eigen::EigenvaluesOnly).eigenvalues()[0];
+  return mrac::pseudo_inertia_min_eigenvalue(pi_i.data());
 }
 
 Vector10d to_log_cholesky(const Vector10d& pi_i) {
   // J = U U^T with U upper triangular: the lower Cholesky factor of J with rows and columns
   // reversed, reversed back.
-  const Eigen::Matrix4d J = pseudo_inertia(pi_i);
+  const Eigen::Matrix4d J = mrac::pseudo_inertia(pi_i.data());
   const Eigen::Matrix4d P = Eigen::Matrix4d::Identity().rowwise().reverse();
   const Eigen::Matrix4d L = Eigen::LLT<Eigen::Matrix4d>(P * J * P).matrixL();
   Eigen::Matrix4d U = P * L * P;
@@ -184,7 +175,7 @@ PhysicalFit fit_physically_consistent(const SerialChain& chain, const BaseParame
     const Vector10d p = from_log_cholesky(blocks[static_cast<std::size_t>(i)]);
     fit.pi.segment<10>(10 * i) = p;
     fit.min_pseudo_inertia_eigenvalue =
-        std::min(fit.min_pseudo_inertia_eigenvalue, pseudo_inertia_min_eigenvalue(p) / pseudo_inertia(p).trace());
+        std::min(fit.min_pseudo_inertia_eigenvalue, pseudo_inertia_min_eigenvalue(p) / mrac::pseudo_inertia(p.data()).trace());
     fit.bodies.push_back(body_from_parameters(p));
   }
   const Eigen::VectorXd& arm_fit = blocks[static_cast<std::size_t>(n)];

@@ -1,0 +1,112 @@
+// A serial chain's MRAC estimate kept physically consistent (docs/theory.md, "Physical estimates
+// of a chain"). The base parameters theta = K pi that the MRAC adapts belong to real bodies iff
+// some pi in their fiber {pi : K pi = theta} has every body's pseudo-inertia positive
+// semidefinite and every armature >= 0 (robot/pseudo_inertia.h): a test on theta alone would be
+// a semidefinite program per step. So the estimate is carried as standard parameters pi_hat
+// (11 n: robot/serial_chain.h's layout) with the gain
+//   Gamma_pi = K+ Gamma K+^T + c N N^T,   K+ = K^T (K K^T)^-1,  N an orthonormal basis of null(K),
+// for which K Gamma_pi K^T = Gamma: theta_hat = K pi_hat follows the base-parameter law exactly
+// while no constraint acts, and the null-space part lets pi_hat slide along its fiber (changing no
+// torque) to stay physical. c = tr(K+ Gamma K+^T) / p puts both parts on one scale.
+// Constraints, each removing the outward part of the update in the Gamma_pi metric:
+//   eq. (16)'s box on theta_j = k_j^T pi (exactly eq. (16) when only boxes act, since the box
+//     normals are Gamma_pi-orthogonal);
+//   per body the soft minimum of J_i(pi_hat)'s eigenvalues >= floor_i (so lambda_min >= floor_i:
+//     the soft minimum is smooth where bodies of revolution make lambda_min's gradient jump),
+//     and per joint armature_i >= floor, with floor = margin x the nominal value, removed fully at
+//     the floor and linearly less up to twice the floor (at once at the floor when the nominal
+//     armature is 0).
+// Several acting constraints are met together: the update is projected, in the Gamma_pi^-1
+// metric, onto the polyhedron of their half-spaces (a small bound-constrained QP for the
+// multipliers, BoundQp), which adds only nonnegative multiples of Gamma_pi times the constraint
+// normals: the Lyapunov function's derivative keeps its sign (theory.md derives it). Nothing allocates after
+// construction; one object per controller (it holds scratch).
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "config/design.h"
+
+namespace mrac {
+
+// min 1/2 l^T M l + b^T l over l >= 0 (M symmetric positive semidefinite, k x k, in the first
+// k rows and columns of preallocated storage) by Lawson and Hanson's active-set method
+// ("Solving Least Squares Problems", 1974, chapter 23): l >= 0, r = b + M l >= -tol, l_a r_a = 0.
+struct BoundQp {
+  Eigen::MatrixXd M, L;
+  Eigen::VectorXd b, l, s, w, rhs;
+  std::vector<char> passive;
+  std::vector<int> index;
+  void reserve(int capacity);
+  void solve(int k, double tol);
+
+ private:
+  void solve_passive(int k);
+};
+
+class ChainPhysicalProjection {
+ public:
+  // K: p x 11 n (full row rank), nominal_pi: 11 n, gamma: p (>= 0), box: bounds and delta (p
+  // each), margin in (0, 1).
+  ChainPhysicalProjection(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi, const Eigen::VectorXd& gamma,
+                          const ProjectionSpec& box, double margin);
+  int num_standard() const { return static_cast<int>(K_.cols()); }
+  int num_bodies() const { return n_; }
+  // theta = K pi (theta sized p).
+  void base(const double* pi, Eigen::VectorXd& theta) const;
+  // The update of pi_hat (written to dpi, 11 n) for the base-parameter direction d (p): without
+  // constraints, K dpi = Gamma d. theta = K pi.
+  void rate(const double* pi, const Eigen::VectorXd& theta, const Eigen::VectorXd& d, double* dpi);
+  // The constraints' levels: body i is outside below body_floor(i) (of its pseudo-inertia's
+  // soft minimum eigenvalue, so of lambda_min too), armature j below armature_floor(j). A body
+  // whose nominal pseudo-inertia is not positive definite (a massless link) is not constrained.
+  bool body_constrained(int i) const { return scale_[i] > 0; }
+  double body_floor(int i) const { return floor_[i]; }
+  double armature_floor(int j) const { return floor_[n_ + j]; }
+  // True when every body and armature of pi is at or above its floor (within tol x the
+  // nominal scale) and K pi is within the box's reach [a - delta, b + delta].
+  bool admissible(const double* pi, double tol = 0) const;
+  // Gamma_pi (11 n x 11 n, symmetric positive semidefinite; definite when every gamma_j > 0).
+  const Eigen::MatrixXd& gain() const { return gamma_pi_; }
+
+ private:
+  Eigen::MatrixXd K_, G_, gamma_pi_;  // G = Gamma_pi K^T = K+ Gamma
+  Eigen::VectorXd lower_, upper_, delta_, gamma_;
+  Eigen::VectorXd floor_, start_, scale_;  // per body then per armature
+  int n_ = 0;
+  // Scratch: the acting constraints' normals, Gamma_pi times them, targets and metrics.
+  Eigen::MatrixXd normal_, gnormal_;
+  Eigen::VectorXd target_, metric_, rate0_, d0_;
+  std::vector<int> support_, width_;  // a body's or armature's normal: first entry, count; box: -1
+  BoundQp qp_;
+  int active_ = 0;
+};
+
+// A pi with K pi = theta whose bodies and armatures are at or above the floors of margin x the
+// nominal values, searched from the nominal's scaled fiber point s nominal_pi + K+ (theta -
+// s K nominal_pi) by sliding along the fiber. body >= 0 (or armature >= 0) names the first
+// that stays below its floor, with its value and floor; -1: pi is admissible.
+struct PhysicalLift {
+  Eigen::VectorXd pi;
+  int body = -1, armature = -1;
+  double value = 0, floor = 0;
+};
+PhysicalLift lift_to_physical(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi, const Eigen::VectorXd& theta,
+                              double margin);
+
+}  // namespace mrac
+
+namespace mrac {
+
+class RobotModel;
+
+// A controller's physically consistent estimate: the projection and pi_hat0 (the lift of
+// theta_hat0), made by make_controller (sim) for a chain.
+struct PhysicalEstimate {
+  std::shared_ptr<const ChainPhysicalProjection> projection;  // copied per controller (scratch)
+  Eigen::VectorXd pi_hat0;
+};
+
+}  // namespace mrac
