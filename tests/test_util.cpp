@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 namespace mrac::testing {
 
@@ -36,6 +37,24 @@ CommandResult run_mrac(const std::string& args) {
   const int raw = std::system(cmd.c_str());
   CommandResult r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read_text(out), read_text(err)};
   return r;
+}
+
+}  // namespace mrac::testing
+
+namespace mrac::testing {
+
+std::string paper_run_on_chain(bool physical, bool discrete, double duration, double output_interval) {
+  nlohmann::json j = nlohmann::json::parse(read_text(source_path("data/paper/mrac.json")));
+  j["robot"] = {{"urdf",
+                 {{"file", source_path("data/examples/arms/two_link_paper.urdf")},
+                  {"base_link", "base_link"},
+                  {"tip_link", "tool0"}}},
+                {"gravity", {0, -9.81, 0}}};
+  j["controller"]["projection"]["physically_consistent"] = physical;
+  j["scenario"]["duration"] = duration;
+  j["scenario"]["output_interval"] = output_interval;
+  if (discrete) j["scenario"]["sampling_period"] = 0.001, j["scenario"]["discretization"] = "zoh";
+  return j.dump();
 }
 
 }  // namespace mrac::testing

@@ -35,5 +35,9 @@ struct CommandResult {
 CommandResult run_mrac(const std::string& args);
 std::string read_text(const std::string& path);
 void write_text(const std::string& path, const std::string& text);
+// The paper's MRAC run (data/paper/mrac.json) on the paper's arm described as a URDF chain
+// (data/examples/arms/two_link_paper.urdf), with the chain's physically consistent projection on
+// or off, continuous or sampled at 1 kHz (ZOH), as design text for parse_design.
+std::string paper_run_on_chain(bool physical, bool discrete = false, double duration = 10, double output_interval = 0.01);
 
 }  // namespace mrac::testing

@@ -346,8 +346,8 @@ void require_physical_lift(const SerialChain& chain, const BaseParameters& base,
       : "the armature " + names[static_cast<std::size_t>(10 * chain.dof() + lift.armature)];
   fail(path, "gives an initial estimate that no physically consistent bodies have: " + what + " is " +
                  format_number(lift.value) + ", below its floor " + format_number(lift.floor) +
-                 " (controller.projection.consistency_margin x the description's) for every standard parameter set "
-                 "the search found with these base parameters; start nearer the description, or set "
+                 " (controller.projection.consistency_margin x the description's), and a search over the standard "
+                 "parameters with these base parameters found none above it; start nearer the description, or set "
                  "controller.projection.physically_consistent false");
 }
 

@@ -9,6 +9,9 @@
 #include <Eigen/Eigenvalues>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <random>
 
 #include "control/controller.h"
@@ -245,6 +248,53 @@ TEST(ChainPhysicalProjection, LiftsAScaledEstimateAndRefusesOneNoBodiesHave) {
   const PhysicalLift none = lift_to_physical(arm.K, arm.nominal, -arm.K * arm.nominal, 0.1);  // negative masses
   EXPECT_TRUE(none.body >= 0 || none.armature >= 0);
   EXPECT_LT(none.value, none.floor);
+}
+
+// The paper's run (data/paper/mrac.json: estimates from 0.75 theta, Gamma = 0.1, bounds
+// [0.5, 1.5] theta) on the paper's arm described as a URDF chain: with the paper's law the
+// estimate leaves the physical set (as the closed form's does: docs/theory.md, "Physical
+// estimates"), and D(q, theta_hat) turns indefinite; with the physically consistent projection it
+// stays positive definite, checked on a grid of q2 (D depends on q2 only) at every logged row.
+struct InertiaOverRun {
+  double min_eigenvalue = 0;  // smallest eigenvalue of D(q, theta_hat(t)) over t and the grid [kg m^2]
+  double max_error = 0;       // [rad], joint 1
+  bool diverged = false;
+};
+
+InertiaOverRun paper_run_on_the_chain(bool physical, bool discrete = false) {
+  const Design design = parse_design(paper_run_on_chain(physical, discrete), "paper_on_chain.json");
+  const auto model = make_robot_model(design.robot);
+  const int p = model->num_parameters();
+  const std::size_t first = log_columns(design).size() - static_cast<std::size_t>(p);
+  InertiaOverRun out;
+  out.min_eigenvalue = std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd D(2, 2);
+  const SimulationResult r = simulate(design, [&](const std::vector<double>& row) {
+    const Eigen::VectorXd theta = Eigen::Map<const Eigen::VectorXd>(row.data() + first, p);
+    for (int k = 0; k < 36; ++k) {
+      const Eigen::VectorXd q = Eigen::Vector2d(0, -M_PI + k * M_PI / 18);
+      model->mass_matrix(theta, q, D);
+      out.min_eigenvalue = std::min(out.min_eigenvalue, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(D).eigenvalues()[0]);
+    }
+  });
+  out.max_error = r.joints.at(0).max_abs_error;
+  out.diverged = r.diverged;
+  return out;
+}
+
+TEST(ChainPhysicalProjection, KeepsThePapersRunPhysicalWhereThePapersLawDoesNot) {
+  const InertiaOverRun free = paper_run_on_the_chain(false), kept = paper_run_on_the_chain(true);
+  std::printf("min eigenvalue of D(q, theta_hat) over the run: paper's law %.4g, physically consistent %.4g kg m^2; "
+              "max |e1| %.4f / %.4f rad\n", free.min_eigenvalue, kept.min_eigenvalue, free.max_error, kept.max_error);
+  EXPECT_FALSE(free.diverged);
+  EXPECT_FALSE(kept.diverged);
+  EXPECT_LT(free.min_eigenvalue, 0) << "the case must show what the projection prevents";
+  EXPECT_GT(kept.min_eigenvalue, 0);
+  // The discrete-time MRAC (1 kHz, ZOH): the step shortened to stay admissible at every sample.
+  const InertiaOverRun sampled = paper_run_on_the_chain(true, true);
+  std::printf("sampled at 1 kHz: min eigenvalue %.4g kg m^2, max |e1| %.4f rad\n", sampled.min_eigenvalue, sampled.max_error);
+  EXPECT_FALSE(sampled.diverged);
+  EXPECT_GT(sampled.min_eigenvalue, 0);
 }
 
 }  // namespace

@@ -107,6 +107,9 @@ Json paper_mrac(const Json& robot, const Json& gamma = nullptr) {
   d["scenario"]["output_interval"] = 0.01;  // the log's grid; the integration is unchanged
   if (robot != nullptr) d["robot"] = robot;
   if (gamma != nullptr) d["controller"]["gamma"] = gamma;
+  // The paper's law on both: the closed form's physical projection is off in mrac.json, so the
+  // chain's is off too (on this run both would act: the paper's estimate leaves the physical set).
+  if (robot != nullptr) d["controller"]["projection"]["physically_consistent"] = false;
   return d;
 }
 

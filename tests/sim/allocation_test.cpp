@@ -99,6 +99,26 @@ TEST(SimAllocation, ChainRunsDoNotAllocatePerStep) {
 namespace mrac {
 namespace {
 
+TEST(SimAllocation, PhysicalProjectionDoesNotAllocatePerStep) {
+  // The paper's run on the paper's arm as a URDF chain, where the physically consistent
+  // projection acts from the first second (tests/control/physical_projection_test.cpp), with the
+  // continuous and the discrete-time MRAC.
+  for (const bool discrete : {false, true}) {
+    auto run = [&](double duration, bool physical, long* allocations) {
+      const Design d = parse_design(testing::paper_run_on_chain(physical, discrete, duration), "paper_on_chain.json");
+      const long before = g_allocations.load();
+      const SimulationResult r = simulate(d);
+      if (allocations) *allocations = g_allocations.load() - before;
+      return r.final_theta_hat;
+    };
+    long short_run = 0, long_run = 0;
+    run(1.0, true, &short_run);
+    const Eigen::VectorXd kept = run(2.0, true, &long_run), free = run(2.0, false, nullptr);
+    EXPECT_GT((kept - free).norm(), 1e-3) << "the projection must act in the counted run";
+    EXPECT_EQ(long_run, short_run) << (discrete ? "discrete" : "continuous");
+  }
+}
+
 TEST(SimAllocation, DiscreteControllerDoesNotAllocatePerSample) {
   // The discrete-time MRAC (update once per sample, with the saturation remedy that solves with
   // D_hat) on issue 13's case: 2000 against 4000 samples.

@@ -141,7 +141,8 @@ TEST(InertiaCheck, AgreesWithVertexEnumerationOnTheTwoLinkArm) {
 
 TEST(InertiaCheck, ChainDefaultBoundsAreNarrowedUntilNoIndefiniteInertiaIsFound) {
   Json j = Json::parse(read_text(source_path("data/examples/arms/ur5_mrac.json")));
-  j["controller"].erase("projection");
+  // Without the physically consistent projection (on by default, which needs no narrowing).
+  j["controller"]["projection"] = {{"physically_consistent", false}};
   j["robot"]["urdf"]["file"] = source_path("data/examples/arms/ur5_like.urdf");
   const Design d = parse_design(j.dump(), "ur5_default_bounds.json");
   const ProjectionSpec& pr = d.controller.mrac.projection;
