@@ -14,6 +14,7 @@
 #include "io/csv.h"
 #include "robot/chain_model.h"
 #include "control/physical_projection.h"
+#include "robot/pseudo_inertia.h"
 #include "control/projection.h"
 #include "robot/inertia_check.h"
 #include "robot/robot_model.h"
@@ -335,6 +336,40 @@ void read_inertia_projection(ObjectReader& r, const RobotSpec& robot, bool avail
   spec.inertia_det_start = std::min(2 * spec.inertia_det_min, 0.5 * (spec.inertia_det_min + det));
 }
 
+// identify's physically consistent fit in an identified.json, when it has one for this chain:
+// pi_hat0 its standard parameters, theta_hat0 their base parameters.
+void read_physical_fit(const Node& file, const std::string& directory, const BaseParameters& base, ScenarioSpec& s) {
+  const std::string name = config::resolve_path(file.string(), file.path(), directory);
+  const Json doc = config::read_json_file(name);
+  if (!doc.contains("physically_consistent") || !doc.at("physically_consistent").contains("standard_parameters")) return;
+  const Json& pc = doc.at("physically_consistent").at("standard_parameters");
+  const Eigen::VectorXd pi = Node(pc, name + ": physically_consistent.standard_parameters").vector(static_cast<int>(base.K.cols()));
+  s.pi_hat0 = pi;
+  s.theta_hat0 = base.K * pi;
+}
+
+// scenario.pi_hat0: physical standard parameters; theta_hat0 their base parameters (or, when
+// given too, equal to them).
+void read_initial_standard_parameters(const Node& node, const SerialChain& chain, const BaseParameters& base,
+                                      bool theta_given, ScenarioSpec& s) {
+  const int n = chain.dof();
+  s.pi_hat0 = node.vector(11 * n);
+  const Eigen::VectorXd theta = base.K * s.pi_hat0;
+  if (theta_given)
+    require((theta - s.theta_hat0).norm() <= 1e-9 * std::max(1.0, theta.norm()), node.path(),
+            "has base parameters K pi_hat0 that differ from theta_hat0 (by " + format_number((theta - s.theta_hat0).norm()) +
+                "); give one of them");
+  s.theta_hat0 = theta;
+  const auto names = chain.standard_parameter_names();
+  for (int i = 0; i < n; ++i) {
+    const double lambda = pseudo_inertia_min_eigenvalue(s.pi_hat0.data() + 10 * i);
+    require(lambda > 0, node.path(), "body " + names[static_cast<std::size_t>(10 * i)].substr(2) +
+                                         " is not physical (smallest pseudo-inertia eigenvalue " + format_number(lambda) + ")");
+    require(s.pi_hat0[10 * n + i] >= 0, node.path(),
+            "armature " + names[static_cast<std::size_t>(10 * n + i)] + " is negative");
+  }
+}
+
 // The chain's MRAC starts from a theta_hat0 that some physical bodies have.
 void require_physical_lift(const SerialChain& chain, const BaseParameters& base, const Eigen::VectorXd& theta_hat0,
                            double margin, const std::string& path) {
@@ -342,12 +377,12 @@ void require_physical_lift(const SerialChain& chain, const BaseParameters& base,
   if (lift.body < 0 && lift.armature < 0) return;
   const auto names = chain.standard_parameter_names();
   const std::string what = lift.body >= 0
-      ? "body " + names[static_cast<std::size_t>(10 * lift.body)].substr(2) + "'s smallest pseudo-inertia eigenvalue"
-      : "the armature " + names[static_cast<std::size_t>(10 * chain.dof() + lift.armature)];
-  fail(path, "gives an initial estimate that no physically consistent bodies have: " + what + " is " +
-                 format_number(lift.value) + ", below its floor " + format_number(lift.floor) +
-                 " (controller.projection.consistency_margin x the description's), and a search over the standard "
-                 "parameters with these base parameters found none above it; start nearer the description, or set "
+      ? "body " + names[static_cast<std::size_t>(10 * lift.body)].substr(2) + "'s pseudo-inertia stays indefinite"
+      : "the armature " + names[static_cast<std::size_t>(10 * chain.dof() + lift.armature)] + " stays negative";
+  fail(path, "gives an initial estimate that no physical bodies have: " + what +
+                 " for every standard parameter set with these base parameters that a search found (smallest "
+                 "eigenvalue or armature " + format_number(lift.value) + " near the description's); start nearer "
+                 "the description (or from identify's physically consistent fit), or set "
                  "controller.projection.physically_consistent false");
 }
 
@@ -796,11 +831,18 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
   auto th = r.find("theta_hat0");
   auto scale = r.find("theta_hat0_scale");
   require(!(th && scale), r.child_path("theta_hat0"), "give theta_hat0 or theta_hat0_scale, not both");
+  const bool physical = controller && controller->type == "mrac" &&
+                        controller->mrac.projection.physically_consistent && robot.chain;
   if (th && th->json().is_object()) {
     ObjectReader tr(*th);
-    s.theta_hat0 = read_identified(tr.at("identified"), directory, p, true).theta;
+    const Node file = tr.at("identified");
+    s.theta_hat0 = read_identified(file, directory, p, true).theta;
     tr.finish();
+    // Physically consistent estimates start from identify's physically consistent fit when it has
+    // one: its bodies are physical, where the unconstrained estimate's may not be.
+    if (physical) read_physical_fit(file, directory, *robot.chain_base, s);
     if (th->twin()) *th->twin() = to_json(s.theta_hat0);
+    if (s.pi_hat0.size() > 0) r.record("pi_hat0", to_json(s.pi_hat0));
   } else if (th) {
     s.theta_hat0 = th->vector(p);
   }
@@ -814,7 +856,11 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
                 format_number(det) + ", theta2 = " + format_number(t[1]) + "; needs theta2 > 0 and theta1 theta2 - theta3^2 > "
                 "controller.projection.inertia_det_min = " + format_number(controller->mrac.projection.inertia_det_min) + ")");
   }
-  if (controller && controller->type == "mrac" && controller->mrac.projection.physically_consistent && robot.chain)
+  if (auto pi = r.find("pi_hat0")) {
+    require(physical, pi->path(), "is for a serial chain's MRAC with physically consistent estimates");
+    read_initial_standard_parameters(*pi, *robot.chain, *robot.chain_base, th.has_value() && !th->json().is_object(), s);
+  }
+  if (physical && s.pi_hat0.size() == 0)
     require_physical_lift(*robot.chain, *robot.chain_base, s.theta_hat0, controller->mrac.projection.consistency_margin,
                           r.child_path(th ? "theta_hat0" : "theta_hat0_scale"));
   if (auto integ = r.find("integrator")) {

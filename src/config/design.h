@@ -107,6 +107,9 @@ struct ScenarioSpec {
   std::optional<TrajectorySpec> trajectory;  // given: q_d comes from it, not from W_m r
   Eigen::VectorXd q0, qdot0;            // initial plant state [rad], [rad/s]
   Eigen::VectorXd theta_hat0;           // initial estimate (resolved from a scale if given so)
+  // A chain's physically consistent MRAC: the initial standard parameters (11 n, K pi_hat0 =
+  // theta_hat0), from identify's physically consistent fit or given; empty: lifted from theta_hat0.
+  Eigen::VectorXd pi_hat0;
   std::string integrator = "dopri5";    // "dopri5" (adaptive) or "rk4" (fixed step)
   double rtol = 1e-6, atol = 1e-8;
   double dt = 1e-3;                     // [s] rk4 step; dopri5 initial step

@@ -88,16 +88,22 @@ void ComputedTorqueController::evaluate(const ControlInput& in, const double*, d
   u.noalias() = Y_ * theta_;
 }
 
-PhysicalEstimate physical_estimate(const RobotModel& model, const MracSpec& spec, const Eigen::VectorXd& theta_hat0) {
+PhysicalEstimate physical_estimate(const RobotModel& model, const MracSpec& spec, const Eigen::VectorXd& theta_hat0,
+                                   const Eigen::VectorXd& pi_hat0) {
   const auto* chain = dynamic_cast<const ChainRobotModel*>(&model);
   if (!chain) throw std::logic_error("physically consistent estimates need a serial chain");
   const Eigen::VectorXd nominal = chain->chain().standard_parameters();
   const double margin = spec.projection.consistency_margin;
-  PhysicalLift lift = lift_to_physical(chain->base().K, nominal, theta_hat0, margin);
-  if (lift.body >= 0 || lift.armature >= 0) throw std::logic_error("theta_hat0 has no physically consistent lift");
   PhysicalEstimate e;
-  e.projection = std::make_shared<const ChainPhysicalProjection>(chain->base().K, nominal, spec.gamma, spec.projection, margin);
-  e.pi_hat0 = std::move(lift.pi);
+  if (pi_hat0.size() > 0) {
+    e.pi_hat0 = pi_hat0;
+  } else {
+    PhysicalLift lift = lift_to_physical(chain->base().K, nominal, theta_hat0, margin);
+    if (lift.body >= 0 || lift.armature >= 0) throw std::logic_error("theta_hat0 has no physically consistent lift");
+    e.pi_hat0 = std::move(lift.pi);
+  }
+  e.projection = std::make_shared<const ChainPhysicalProjection>(chain->base().K, nominal, e.pi_hat0, spec.gamma,
+                                                                 spec.projection, margin);
   return e;
 }
 
@@ -111,7 +117,7 @@ std::unique_ptr<Controller> make_controller(const Design& design, const RobotMod
       fail(where + ".observer", "is required for simulation (mrac synth does not use it): {\"L1\": ..., \"L2\": ...} "
                                 "or {\"bandwidth\": ..., \"damping\": ...}");
     PhysicalEstimate physical;
-    if (c.mrac.projection.physically_consistent) physical = physical_estimate(model, c.mrac, theta0);
+    if (c.mrac.projection.physically_consistent) physical = physical_estimate(model, c.mrac, theta0, design.scenario.pi_hat0);
     if (design.scenario.discretization)
       return std::make_unique<DiscreteMracController>(model, c.mrac, synthesize_design(design), theta0,
                                                       design.scenario.torque_limit, design.scenario.sampling_period,

@@ -46,9 +46,12 @@ class Controller {
 std::unique_ptr<Controller> make_controller(const Design& design, const RobotModel& model);
 
 // For an MRAC whose projection is physically_consistent: the projection of the chain that model
-// is (a ChainRobotModel), with theta_hat0 lifted to pi_hat0. Throws std::logic_error when model is
-// no chain or theta_hat0 has no admissible lift (the design loader refuses both, naming the path).
+// is (a ChainRobotModel), starting from pi_hat0 when given (standard parameters with K pi_hat0 =
+// theta_hat0), else from theta_hat0 lifted to physical standard parameters. Throws
+// std::logic_error when model is no chain or theta_hat0 has no physical lift (the design loader
+// refuses both, naming the path).
 struct PhysicalEstimate;
-PhysicalEstimate physical_estimate(const RobotModel& model, const MracSpec& spec, const Eigen::VectorXd& theta_hat0);
+PhysicalEstimate physical_estimate(const RobotModel& model, const MracSpec& spec, const Eigen::VectorXd& theta_hat0,
+                                   const Eigen::VectorXd& pi_hat0 = {});
 
 }  // namespace mrac

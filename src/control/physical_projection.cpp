@@ -42,13 +42,17 @@ FiberBasis fiber_basis(const Eigen::MatrixXd& K) {
 // pseudo-inertia is not positive definite (a massless link) is not constrained (scale 0).
 constexpr double kSoftness = 0.05;
 
-void floors(const Eigen::VectorXd& nominal, int n, double margin, Eigen::VectorXd& floor, Eigen::VectorXd& start,
-            Eigen::VectorXd& scale) {
+void floors(const Eigen::VectorXd& nominal, const Eigen::VectorXd* initial, int n, double margin,
+            Eigen::VectorXd& floor, Eigen::VectorXd& start, Eigen::VectorXd& scale) {
   floor.resize(2 * n);
   start.resize(2 * n);
   scale.resize(2 * n);
+  const auto value = [n](const Eigen::VectorXd& pi, int c) {
+    return c < n ? pseudo_inertia_min_eigenvalue(pi.data() + 10 * c) : pi[10 * n + (c - n)];
+  };
   for (int c = 0; c < 2 * n; ++c) {
-    const double v = c < n ? pseudo_inertia_min_eigenvalue(nominal.data() + 10 * c) : nominal[10 * n + (c - n)];
+    double v = value(nominal, c);
+    if (initial && v > 0) v = std::min(v, std::max(value(*initial, c), 0.0));  // an estimate below the nominal
     floor[c] = margin * std::max(v, 0.0);
     start[c] = std::min(2 * floor[c], 0.5 * (floor[c] + std::max(v, 0.0)));  // as the two-link arm's
     scale[c] = v > 0 ? v : c < n ? 0.0 : 1.0;  // an armature of 0 is held at >= 0
@@ -163,8 +167,8 @@ void BoundQp::solve(int k, double tol) {
 }
 
 ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi,
-                                                 const Eigen::VectorXd& gamma, const ProjectionSpec& box,
-                                                 double margin)
+                                                 const Eigen::VectorXd& initial_pi, const Eigen::VectorXd& gamma,
+                                                 const ProjectionSpec& box, double margin)
     : K_(K), lower_(box.lower), upper_(box.upper), delta_(box.delta), gamma_(gamma) {
   const Eigen::Index p = K.rows(), m = K.cols();
   n_ = static_cast<int>(m / 11);
@@ -175,7 +179,8 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
   const Eigen::MatrixXd range = G_ * f.pinv.transpose();
   const double c = p > 0 ? range.trace() / static_cast<double>(p) : 0.0;
   gamma_pi_ = range + c * f.null * f.null.transpose();
-  floors(nominal_pi, n_, margin, floor_, start_, scale_);
+  if (initial_pi.size() != m) throw std::logic_error("ChainPhysicalProjection: sizes do not match");
+  floors(nominal_pi, &initial_pi, n_, margin, floor_, start_, scale_);
   const Eigen::Index most = p + 2 * n_;
   normal_.setZero(m, most);
   gnormal_.setZero(m, most);
@@ -284,26 +289,38 @@ PhysicalLift lift_to_physical(const Eigen::MatrixXd& K, const Eigen::VectorXd& n
   const Eigen::VectorXd theta_n = K * nominal_pi;
   const double s = theta_n.squaredNorm() > 0 ? theta.dot(theta_n) / theta_n.squaredNorm() : 1.0;
   PhysicalLift lift;
-  lift.pi = s * nominal_pi + f.pinv * (theta - s * theta_n);
+  const Eigen::VectorXd start_pi = s * nominal_pi + f.pinv * (theta - s * theta_n);
   Eigen::VectorXd floor, start, scale, gradient;
-  floors(nominal_pi, n, margin, floor, start, scale);
-  // Projected supergradient ascent of the worst relative margin along the fiber (concave:
-  // each margin is a smallest eigenvalue of a matrix linear in pi).
+  floors(nominal_pi, nullptr, n, 0.0, floor, start, scale);  // floors 0: margins relative to the nominal
+  for (int j = 0; j < n; ++j)
+    if (!(nominal_pi[10 * n + j] > 0)) scale[n + j] = 0;  // a nominal armature of 0: only >= 0, checked below
+  // Projected supergradient ascent of the worst relative margin along the fiber (concave: each
+  // is a soft minimum eigenvalue of a matrix linear in pi, or an armature), until every body is
+  // at twice the margin's share of its nominal value; the best point is kept.
+  Eigen::VectorXd pi = start_pi;
   int which = 0;
-  double value = worst(lift.pi, n, floor, scale, which, gradient);
-  for (int it = 0; it < 2000 && value < 0; ++it) {
-    Eigen::VectorXd step = f.null * (f.null.transpose() * gradient);
+  double value = worst(pi, n, floor, scale, which, gradient), best = value;
+  lift.pi = pi;
+  for (int it = 0; it < 2000 && value < 2 * margin; ++it) {
+    const Eigen::VectorXd step = f.null * (f.null.transpose() * gradient);
     if (step.squaredNorm() == 0) break;  // the worst constraint cannot move along the fiber
-    const double length = -value / step.squaredNorm();  // Polyak's step towards margin 0
-    lift.pi += std::max(length, 1e-3 / std::sqrt(step.squaredNorm()) / (1 + it)) * step;
-    value = worst(lift.pi, n, floor, scale, which, gradient);
+    const double length = (2 * margin - value) / step.squaredNorm();  // Polyak's step
+    pi += std::min(length, 0.5 / std::sqrt(step.squaredNorm())) * step;
+    value = worst(pi, n, floor, scale, which, gradient);
+    if (value > best) best = value, lift.pi = pi;
   }
-  if (value < 0) {
-    lift.pi = s * nominal_pi + f.pinv * (theta - s * theta_n);  // report the starting point's worst
-    worst(lift.pi, n, floor, scale, which, gradient);
-    lift.value = level(lift.pi.data(), n, which, scale);
+  // (K+'s rounding leaves an armature of 0 at about -1e-17 of the parameters' size.)
+  const double rounding = 1e-12 * std::max(1.0, nominal_pi.cwiseAbs().maxCoeff());
+  for (int j = 0; j < n && best > 0; ++j)
+    if (!(nominal_pi[10 * n + j] > 0) && lift.pi[10 * n + j] < -rounding) {
+      lift.armature = j, lift.value = start_pi[10 * n + j], lift.pi = start_pi;
+      return lift;
+    }
+  if (!(best > 0)) {  // report the starting point's worst
+    worst(start_pi, n, floor, scale, which, gradient);
+    lift.value = which < n ? pseudo_inertia_min_eigenvalue(start_pi.data() + 10 * which) : start_pi[10 * n + which - n];
     (which < n ? lift.body : lift.armature) = which < n ? which : which - n;
-    lift.floor = floor[which];
+    lift.pi = start_pi;
   }
   return lift;
 }

@@ -13,9 +13,9 @@
 //     normals are Gamma_pi-orthogonal);
 //   per body the soft minimum of J_i(pi_hat)'s eigenvalues >= floor_i (so lambda_min >= floor_i:
 //     the soft minimum is smooth where bodies of revolution make lambda_min's gradient jump),
-//     and per joint armature_i >= floor, with floor = margin x the nominal value, removed fully at
-//     the floor and linearly less up to twice the floor (at once at the floor when the nominal
-//     armature is 0).
+//     and per joint armature_i >= floor, with floor = margin x the smaller of the nominal and the
+//     initial value, removed fully at the floor and linearly less up to twice the floor (at once
+//     at the floor when the nominal armature is 0).
 // Several acting constraints are met together: the update is projected, in the Gamma_pi^-1
 // metric, onto the polyhedron of their half-spaces (a small bound-constrained QP for the
 // multipliers, BoundQp), which adds only nonnegative multiples of Gamma_pi times the constraint
@@ -48,10 +48,11 @@ struct BoundQp {
 
 class ChainPhysicalProjection {
  public:
-  // K: p x 11 n (full row rank), nominal_pi: 11 n, gamma: p (>= 0), box: bounds and delta (p
-  // each), margin in (0, 1).
-  ChainPhysicalProjection(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi, const Eigen::VectorXd& gamma,
-                          const ProjectionSpec& box, double margin);
+  // K: p x 11 n (full row rank), nominal_pi and initial_pi (pi_hat0, physical): 11 n, gamma: p
+  // (>= 0), box: bounds and delta (p each), margin in (0, 1). The floors are margin x the
+  // smaller of the nominal and the initial value.
+  ChainPhysicalProjection(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi, const Eigen::VectorXd& initial_pi,
+                          const Eigen::VectorXd& gamma, const ProjectionSpec& box, double margin);
   int num_standard() const { return static_cast<int>(K_.cols()); }
   int num_bodies() const { return n_; }
   // theta = K pi (theta sized p).
@@ -84,14 +85,15 @@ class ChainPhysicalProjection {
   int active_ = 0;
 };
 
-// A pi with K pi = theta whose bodies and armatures are at or above the floors of margin x the
-// nominal values, searched from the nominal's scaled fiber point s nominal_pi + K+ (theta -
-// s K nominal_pi) by sliding along the fiber. body >= 0 (or armature >= 0) names the first
-// that stays below its floor, with its value and floor; -1: pi is admissible.
+// A physical pi with K pi = theta (every body's pseudo-inertia positive definite, every armature
+// >= 0), searched from s nominal_pi + K+ (theta - s K nominal_pi) (s the least-squares scale; exact
+// for a scaled nominal) by sliding along the fiber, towards bodies at 2 margin x their nominal
+// value. body >= 0 (or armature >= 0) names the constraint that stays violated, with its value at
+// the starting point; -1: pi is physical.
 struct PhysicalLift {
   Eigen::VectorXd pi;
   int body = -1, armature = -1;
-  double value = 0, floor = 0;
+  double value = 0;
 };
 PhysicalLift lift_to_physical(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi, const Eigen::VectorXd& theta,
                               double margin);

@@ -151,7 +151,7 @@ Eigen::VectorXd random_direction(int p, unsigned seed) {
 TEST(ChainPhysicalProjection, WhereNothingActsThetaHatFollowsTheBaseParameterLaw) {
   Ur5 arm;
   const MracSpec& spec = arm.design.controller.mrac;
-  ChainPhysicalProjection proj(arm.K, arm.nominal, spec.gamma, spec.projection, spec.projection.consistency_margin);
+  ChainPhysicalProjection proj(arm.K, arm.nominal, arm.nominal, spec.gamma, spec.projection, spec.projection.consistency_margin);
   const Eigen::VectorXd pi = 1.02 * arm.nominal;  // inside every bound and far above every floor
   Eigen::VectorXd theta = arm.K * pi, dpi(pi.size());
   for (unsigned seed = 1; seed <= 5; ++seed) {
@@ -179,7 +179,7 @@ TEST(ChainPhysicalProjection, ABoxAloneActsAsEquationSixteen) {
     moved.push_back(j);
   }
   ASSERT_EQ(moved.size(), 3u);
-  ChainPhysicalProjection proj(arm.K, arm.nominal, spec.gamma, pr, spec.projection.consistency_margin);
+  ChainPhysicalProjection proj(arm.K, arm.nominal, arm.nominal, spec.gamma, pr, spec.projection.consistency_margin);
   ASSERT_TRUE(proj.admissible(pi.data()));
   Eigen::VectorXd dpi(pi.size());
   for (unsigned seed = 1; seed <= 8; ++seed) {
@@ -199,7 +199,7 @@ TEST(ChainPhysicalProjection, ABodyAtItsFloorIsNotLoweredAndTheLyapunovFunctionS
   const MracSpec& spec = arm.design.controller.mrac;
   ProjectionSpec wide = spec.projection;  // no box acts: the body constraint alone
   wide.lower.setConstant(-1e6), wide.upper.setConstant(1e6);
-  ChainPhysicalProjection proj(arm.K, arm.nominal, spec.gamma, wide, spec.projection.consistency_margin);
+  ChainPhysicalProjection proj(arm.K, arm.nominal, arm.nominal, spec.gamma, wide, spec.projection.consistency_margin);
   const int body = 5;
   // pi_hat: body 5 shrunk about its origin (J scaled) until its soft minimum is at the floor.
   Eigen::VectorXd pi = arm.nominal;
@@ -247,7 +247,7 @@ TEST(ChainPhysicalProjection, LiftsAScaledEstimateAndRefusesOneNoBodiesHave) {
   EXPECT_LE((arm.K * scaled.pi - 0.7 * arm.K * arm.nominal).norm(), 1e-12 * (arm.K * arm.nominal).norm());
   const PhysicalLift none = lift_to_physical(arm.K, arm.nominal, -arm.K * arm.nominal, 0.1);  // negative masses
   EXPECT_TRUE(none.body >= 0 || none.armature >= 0);
-  EXPECT_LT(none.value, none.floor);
+  EXPECT_LT(none.value, 0);
 }
 
 // The paper's run (data/paper/mrac.json: estimates from 0.75 theta, Gamma = 0.1, bounds

@@ -112,8 +112,8 @@ TEST(SimAllocation, PhysicalProjectionDoesNotAllocatePerStep) {
       return r.final_theta_hat;
     };
     long short_run = 0, long_run = 0;
-    run(1.0, true, &short_run);
-    const Eigen::VectorXd kept = run(2.0, true, &long_run), free = run(2.0, false, nullptr);
+    run(2.0, true, &short_run);
+    const Eigen::VectorXd kept = run(4.0, true, &long_run), free = run(4.0, false, nullptr);
     EXPECT_GT((kept - free).norm(), 1e-3) << "the projection must act in the counted run";
     EXPECT_EQ(long_run, short_run) << (discrete ? "discrete" : "continuous");
   }
