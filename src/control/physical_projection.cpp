@@ -54,7 +54,7 @@ void floors(const Eigen::VectorXd& nominal, const Eigen::VectorXd* initial, int 
     double v = value(nominal, c);
     if (initial && v > 0) v = std::min(v, std::max(value(*initial, c), 0.0));  // an estimate below the nominal
     floor[c] = margin * std::max(v, 0.0);
-    start[c] = std::min(2 * floor[c], 0.5 * (floor[c] + std::max(v, 0.0)));  // as the two-link arm's
+    start[c] = 0.5 * (floor[c] + std::max(v, 0.0));
     scale[c] = v > 0 ? v : c < n ? 0.0 : 1.0;  // an armature of 0 is held at >= 0
   }
 }
