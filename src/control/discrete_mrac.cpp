@@ -110,20 +110,22 @@ void DiscreteMracController::evaluate(const ControlInput&, const double*, double
 void DiscreteMracController::adapt(double* x) {
   double* th = x + th_offset_;
   const ProjectionSpec& pr = spec_.projection;
-  if (physical_) {
-    adapt_physical(x);
-    return;
-  }
-  for (int j = 0; j < p_; ++j) theta_[j] = th[j];
-  for (int j = 0; j < p_; ++j) {
+  for (int j = 0; j < p_; ++j) {  // the law's direction -zeta e_v (38)
     double zeta_ev = 0;
     for (int i = 0; i < n_; ++i) {
       const Joint& J = joints_[static_cast<std::size_t>(i)];
       const double* z = x + z_offset_ + (i * p_ + j) * kFilterOrder;
       zeta_ev += (J.phi_out[0] * z[0] + J.phi_out[1] * z[1] + J.phi_out[2] * z[2]) * ev_[i];
     }
-    dtheta_[j] = project(th[j], -spec_.adaptation_sign * spec_.gamma[j] * zeta_ev, pr.lower[j], pr.upper[j], pr.delta[j]);
+    descent_[j] = -spec_.adaptation_sign * zeta_ev;
   }
+  if (physical_) {
+    adapt_physical(x);
+    return;
+  }
+  for (int j = 0; j < p_; ++j) theta_[j] = th[j];
+  for (int j = 0; j < p_; ++j)
+    dtheta_[j] = project(th[j], spec_.gamma[j] * descent_[j], pr.lower[j], pr.upper[j], pr.delta[j]);
   if (pr.positive_definite_inertia)
     project_two_link_inertia(th, spec_.gamma.data(), pr.inertia_det_min, pr.inertia_det_start, dtheta_.data());
   for (int j = 0; j < p_; ++j)
@@ -146,15 +148,6 @@ void DiscreteMracController::adapt(double* x) {
 // above every body's and armature's floor.
 void DiscreteMracController::adapt_physical(double* x) {
   double* th = x + th_offset_;
-  for (int j = 0; j < p_; ++j) {
-    double zeta_ev = 0;
-    for (int i = 0; i < n_; ++i) {
-      const Joint& J = joints_[static_cast<std::size_t>(i)];
-      const double* z = x + z_offset_ + (i * p_ + j) * kFilterOrder;
-      zeta_ev += (J.phi_out[0] * z[0] + J.phi_out[1] * z[1] + J.phi_out[2] * z[2]) * ev_[i];
-    }
-    descent_[j] = -spec_.adaptation_sign * zeta_ev;
-  }
   physical_->rate(th, theta_, descent_, dtheta_.data());
   Eigen::Map<Eigen::VectorXd> pi(th, e_);
   previous_ = pi;
