@@ -39,8 +39,11 @@ FiberBasis fiber_basis(const Eigen::MatrixXd& K) {
 // Per body, then per armature, from the nominal model: a body's constraint is on the soft
 // minimum of its pseudo-inertia's eigenvalues (robot/pseudo_inertia.h) with tau = kSoftness x
 // the nominal smallest eigenvalue, so that it implies lambda_min >= floor; a body whose nominal
-// pseudo-inertia is not positive definite (a massless link) is not constrained (scale 0).
-constexpr double kSoftness = 0.05;
+// pseudo-inertia is not positive definite (a massless link) is not constrained (scale 0). A
+// large tau flattens the constraint's curvature where two eigenvalues are small (a slender link:
+// 0.05 took ten times the right-hand sides on theory.md's stiff case); the layer then starts
+// halfway from the floor to the soft minimum's lowest value at the nominal, v (1 - tau/v log 4).
+constexpr double kSoftness = 0.5;
 
 void floors(const Eigen::VectorXd& nominal, const Eigen::VectorXd* initial, int n, double margin,
             Eigen::VectorXd& floor, Eigen::VectorXd& start, Eigen::VectorXd& scale) {
@@ -54,7 +57,7 @@ void floors(const Eigen::VectorXd& nominal, const Eigen::VectorXd* initial, int 
     double v = value(nominal, c);
     if (initial && v > 0) v = std::min(v, std::max(value(*initial, c), 0.0));  // an estimate below the nominal
     floor[c] = margin * std::max(v, 0.0);
-    start[c] = 0.5 * (floor[c] + std::max(v, 0.0));
+    start[c] = 0.5 * (floor[c] + std::max(v, 0.0) * (c < n ? 1 - kSoftness * std::log(4.0) : 1.0));  // above
     scale[c] = v > 0 ? v : c < n ? 0.0 : 1.0;  // an armature of 0 is held at >= 0
   }
 }
@@ -74,20 +77,24 @@ double level(const double* pi, int n, int c, const Eigen::VectorXd& scale, doubl
 }
 
 // The smallest (value - floor) / scale over the constraints, its index, and the supergradient
-// of that constraint in pi.
+// of that constraint in pi; a body's value is its smallest pseudo-inertia eigenvalue (the lift
+// asks for physical bodies, not for the projection's soft margin).
 double worst(const Eigen::VectorXd& pi, int n, const Eigen::VectorXd& floor, const Eigen::VectorXd& scale, int& which,
              Eigen::VectorXd& gradient) {
+  const auto value = [&](int c, double* g) {
+    return c < n ? pseudo_inertia_min_eigenvalue(pi.data() + 10 * c, g) : pi[10 * n + (c - n)];
+  };
   double best = std::numeric_limits<double>::infinity();
   for (int c = 0; c < 2 * n; ++c) {
     if (!(scale[c] > 0)) continue;
-    const double s = (level(pi.data(), n, c, scale) - floor[c]) / scale[c];
+    const double s = (value(c, nullptr) - floor[c]) / scale[c];
     if (s < best) best = s, which = c;
   }
   gradient.setZero(pi.size());
   if (best == std::numeric_limits<double>::infinity()) return best;  // nothing is constrained
   if (which < n) {
     double g[10];
-    level(pi.data(), n, which, scale, g);
+    value(which, g);
     for (int k = 0; k < 10; ++k) gradient[10 * which + k] = g[k] / scale[which];
   } else {
     gradient[10 * n + (which - n)] = 1.0 / scale[which];
@@ -192,6 +199,8 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
   qp_.reserve(static_cast<int>(most));
   d0_.setZero(m);
 }
+
+double ChainPhysicalProjection::body_softness(int i) const { return kSoftness * scale_[i]; }
 
 void ChainPhysicalProjection::base(const double* pi, Eigen::VectorXd& theta) const {
   theta.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());

@@ -65,6 +65,7 @@ class ChainPhysicalProjection {
   // whose nominal pseudo-inertia is not positive definite (a massless link) is not constrained.
   bool body_constrained(int i) const { return scale_[i] > 0; }
   double body_floor(int i) const { return floor_[i]; }
+  double body_softness(int i) const;  // tau of body i's soft minimum [kg m^2]
   double armature_floor(int j) const { return floor_[n_ + j]; }
   // True when every body and armature of pi is at or above its floor (within tol x the
   // nominal scale) and K pi is within the box's reach [a - delta, b + delta].

@@ -203,7 +203,7 @@ TEST(ChainPhysicalProjection, ABodyAtItsFloorIsNotLoweredAndTheLyapunovFunctionS
   const int body = 5;
   // pi_hat: body 5 shrunk about its origin (J scaled) until its soft minimum is at the floor.
   Eigen::VectorXd pi = arm.nominal;
-  const double tau = 0.05 * pseudo_inertia_min_eigenvalue(arm.nominal.data() + 10 * body);
+  const double tau = proj.body_softness(body);
   double lo = 0, hi = 1;
   for (int it = 0; it < 60; ++it) {
     const double mid = 0.5 * (lo + hi);
