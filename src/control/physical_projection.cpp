@@ -107,7 +107,7 @@ double worst(const Eigen::VectorXd& pi, int n, const Eigen::VectorXd& floor, con
 void BoundQp::reserve(int capacity) {
   M.setZero(capacity, capacity);
   L.setZero(capacity, capacity);
-  for (auto* v : {&b, &l, &s, &w, &rhs}) v->setZero(capacity);
+  for (auto* v : {&b, &l, &s, &rhs}) v->setZero(capacity);
   passive.assign(static_cast<std::size_t>(capacity), 0);
   index.assign(static_cast<std::size_t>(capacity), 0);
 }
@@ -198,6 +198,7 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
   width_.assign(static_cast<std::size_t>(most), 0);
   qp_.reserve(static_cast<int>(most));
   d0_.setZero(m);
+  theta_.setZero(p);
 }
 
 double ChainPhysicalProjection::body_softness(int i) const { return kSoftness * scale_[i]; }
@@ -235,12 +236,11 @@ void ChainPhysicalProjection::rate(const double* pi, const Eigen::VectorXd& thet
   for (int c = 0; c < 2 * n_; ++c) {
     if (!(scale_[c] > 0)) continue;
     if (c < n_ && clear_of(pi + 10 * c, start_[c] + kSoftness * scale_[c] * std::log(4.0))) continue;
-    const double value = level(pi, n_, c, scale_);
+    const double value = level(pi, n_, c, scale_, g);  // value and gradient from one eigensolve
     if (start_[c] > floor_[c] ? value >= start_[c] : value > floor_[c]) continue;
     auto normal = normal_.col(active_);
     normal.setZero();
     if (c < n_) {
-      level(pi, n_, c, scale_, g);
       for (int k = 0; k < 10; ++k) normal[10 * c + k] = g[k];
     } else {
       normal[10 * n_ + (c - n_)] = 1.0;
@@ -282,10 +282,11 @@ void ChainPhysicalProjection::rate(const double* pi, const Eigen::VectorXd& thet
     if (qp_.l[a] > 0) out += (qp_.l[a] * reference / std::sqrt(metric_[a])) * gnormal_.col(a);
 }
 
-bool ChainPhysicalProjection::admissible(const double* pi, double tol) const {
+bool ChainPhysicalProjection::admissible(const double* pi, double tol) {
   for (int c = 0; c < 2 * n_; ++c)
     if (scale_[c] > 0 && level(pi, n_, c, scale_) < floor_[c] - tol * scale_[c]) return false;
-  const Eigen::VectorXd theta = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  Eigen::VectorXd& theta = theta_;  // scratch: called per sample by the discrete controller
+  theta.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
   for (Eigen::Index j = 0; j < theta.size(); ++j)
     if (theta[j] < lower_[j] - delta_[j] * (1 + tol) || theta[j] > upper_[j] + delta_[j] * (1 + tol)) return false;
   return true;

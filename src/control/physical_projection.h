@@ -36,7 +36,7 @@ namespace mrac {
 // ("Solving Least Squares Problems", 1974, chapter 23): l >= 0, r = b + M l >= -tol, l_a r_a = 0.
 struct BoundQp {
   Eigen::MatrixXd M, L;
-  Eigen::VectorXd b, l, s, w, rhs;
+  Eigen::VectorXd b, l, s, rhs;
   std::vector<char> passive;
   std::vector<int> index;
   void reserve(int capacity);
@@ -54,7 +54,6 @@ class ChainPhysicalProjection {
   ChainPhysicalProjection(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi, const Eigen::VectorXd& initial_pi,
                           const Eigen::VectorXd& gamma, const ProjectionSpec& box, double margin);
   int num_standard() const { return static_cast<int>(K_.cols()); }
-  int num_bodies() const { return n_; }
   // theta = K pi (theta sized p).
   void base(const double* pi, Eigen::VectorXd& theta) const;
   // The update of pi_hat (written to dpi, 11 n) for the base-parameter direction d (p): without
@@ -68,8 +67,9 @@ class ChainPhysicalProjection {
   double body_softness(int i) const;  // tau of body i's soft minimum [kg m^2]
   double armature_floor(int j) const { return floor_[n_ + j]; }
   // True when every body and armature of pi is at or above its floor (within tol x the
-  // nominal scale) and K pi is within the box's reach [a - delta, b + delta].
-  bool admissible(const double* pi, double tol = 0) const;
+  // nominal scale) and K pi is within the box's reach [a - delta, b + delta]. No allocation
+  // (scratch: not const).
+  bool admissible(const double* pi, double tol = 0);
   // Gamma_pi (11 n x 11 n, symmetric positive semidefinite; definite when every gamma_j > 0).
   const Eigen::MatrixXd& gain() const { return gamma_pi_; }
 
@@ -80,7 +80,7 @@ class ChainPhysicalProjection {
   int n_ = 0;
   // Scratch: the acting constraints' normals, Gamma_pi times them, targets and metrics.
   Eigen::MatrixXd normal_, gnormal_;
-  Eigen::VectorXd target_, metric_, rate0_, d0_;
+  Eigen::VectorXd target_, metric_, rate0_, d0_, theta_;
   std::vector<int> support_, width_;  // a body's or armature's normal: first entry, count; box: -1
   BoundQp qp_;
   int active_ = 0;

@@ -297,5 +297,21 @@ TEST(ChainPhysicalProjection, KeepsThePapersRunPhysicalWhereThePapersLawDoesNot)
   EXPECT_GT(sampled.min_eigenvalue, 0);
 }
 
+// theory.md's stiff case: the URDF arm (slender links) from 0.6 theta with a 0.5 rad step over
+// 2 s, where the law pushes hard against the physical set. It completes; the right-hand sides
+// it takes are the figure that keeps the projection opt-in.
+TEST(ChainPhysicalProjection, CompletesTheStiffCaseOfSlenderLinks) {
+  long rhs[2] = {0, 0};
+  for (const bool physical : {false, true}) {
+    Json j = Json::parse(paper_run_on_chain(physical, false, 2.0));
+    j["scenario"]["reference"]["amplitude"] = 0.5;
+    j["scenario"]["theta_hat0_scale"] = 0.6;
+    const SimulationResult r = simulate(parse_design(j.dump(), "stiff_case.json"));
+    EXPECT_FALSE(r.diverged) << r.divergence_reason;
+    rhs[physical] = r.rhs_evaluations;
+  }
+  std::printf("stiff case: %ld right-hand sides with the projection, %ld without\n", rhs[1], rhs[0]);
+}
+
 }  // namespace
 }  // namespace mrac
