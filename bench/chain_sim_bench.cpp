@@ -23,8 +23,11 @@ namespace {
 
 const std::string kArm = std::string(MRAC_SOURCE_DIR) + "/data/examples/arms/ur5_mrac.json";
 
+// The design as shipped (estimates kept physically consistent by the projection after each
+// step), and the paper's law alone beside it.
 void BM_chain_mrac_ur5_10s(benchmark::State& state) {
-  const mrac::Design design = mrac::load_design(kArm);
+  mrac::Design design = mrac::load_design(kArm);
+  design.controller.mrac.projection.physically_consistent = state.range(0) != 0;
   for (auto _ : state) {
     const mrac::SimulationResult r = mrac::simulate(design);
     state.counters["rhs_calls"] = static_cast<double>(r.rhs_evaluations);
@@ -97,5 +100,5 @@ void BM_chain_identify_1e5(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_chain_mrac_ur5_10s)->Name("chain_mrac_6joint_10s")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_chain_mrac_ur5_10s)->Name("chain_mrac_6joint_10s")->ArgName("physical")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_chain_identify_1e5)->Name("chain_identify_6joint_1e5")->Unit(benchmark::kMillisecond)->Iterations(1);

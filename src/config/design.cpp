@@ -386,8 +386,8 @@ void require_physical_lift(const SerialChain& chain, const BaseParameters& base,
                  "controller.projection.physically_consistent false");
 }
 
-// A chain's MRAC: estimates kept physically consistent (off by default: docs/theory.md says where
-// it is stiff).
+// A chain's MRAC: estimates kept physically consistent (on by default; docs/theory.md, "Chains:
+// physically consistent estimates").
 void read_physical_projection(ObjectReader& r, bool available, ProjectionSpec& spec) {
   if (!available) {
     auto on = r.find("physically_consistent");
@@ -396,7 +396,7 @@ void read_physical_projection(ObjectReader& r, bool available, ProjectionSpec& s
     return;
   }
   auto on = r.find("physically_consistent");
-  spec.physically_consistent = on ? on->boolean() : false;
+  spec.physically_consistent = on ? on->boolean() : true;
   if (auto m = r.find("consistency_margin")) {
     require(spec.physically_consistent, m->path(), "needs physically_consistent true");
     spec.consistency_margin = positive(*m);

@@ -39,6 +39,12 @@ class Controller {
   // returns that torque with dx = 0. Continuous controllers keep the defaults.
   virtual bool discrete() const { return false; }
   virtual void update(const ControlInput&, double*, Eigen::VectorXd&) {}
+  // A continuous controller whose state must stay in a set its right-hand side does not keep (a
+  // chain's physically consistent estimate, docs/theory.md): project_state() moves x into the set and
+  // returns true when it changed x. The simulator calls it after every accepted integration step
+  // and on every interpolated output, and restarts its stepper from a projected state.
+  virtual bool projects() const { return false; }
+  virtual bool project_state(double*) { return false; }
 };
 
 // Builds the controller a design describes, for the robot model and its true theta.

@@ -76,7 +76,6 @@ DiscreteMracController::DiscreteMracController(const RobotModel& model, const Mr
   theta_.setZero(p_);
   dtheta_.setZero(e_);
   descent_.setZero(p_);
-  previous_.setZero(e_);
   Y_.setZero(n_, p_);
   Dhat_.setZero(n_, n_);
 }
@@ -143,23 +142,14 @@ void DiscreteMracController::adapt(double* x) {
   }
 }
 
-// A chain's physical estimate: pi_hat_{k+1} = pi_hat_k + T Proj(...), the step shortened (by
-// bisection, the admissible set being convex and pi_hat_k in it) to end inside the box's reach and
-// above every body's and armature's floor.
+// A chain's physical estimate: pi_hat_{k+1} = P(pi_hat_k + T Proj16(...)), P the projection onto
+// the physical set and the box's reach (ChainPhysicalProjection::project): inside after every
+// sample.
 void DiscreteMracController::adapt_physical(double* x) {
   double* th = x + th_offset_;
-  physical_->rate(th, theta_, descent_, dtheta_.data());
-  Eigen::Map<Eigen::VectorXd> pi(th, e_);
-  previous_ = pi;
-  pi += T_ * dtheta_;
-  if (physical_->admissible(th) || !physical_->admissible(previous_.data())) return;
-  double inside = 0, outside = 1;
-  for (int it = 0; it < kLineSearchSteps; ++it) {
-    const double mid = 0.5 * (inside + outside);
-    pi = previous_ + (mid * T_) * dtheta_;
-    (physical_->admissible(th) ? inside : outside) = mid;
-  }
-  pi = previous_ + (inside * T_) * dtheta_;
+  physical_->rate(theta_, descent_, dtheta_.data());
+  Eigen::Map<Eigen::VectorXd>(th, e_) += T_ * dtheta_;
+  physical_->project(th, true);
 }
 
 void DiscreteMracController::update(const ControlInput& in, double* x, Eigen::VectorXd& u) {

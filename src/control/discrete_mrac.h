@@ -64,7 +64,7 @@ class DiscreteMracController final : public Controller {
   int n_ = 0, p_ = 0, e_ = 0, num_states_ = 0, z_offset_ = 0, s_offset_ = 0, th_offset_ = 0;
   std::vector<Joint> joints_;
   // Scratch, sized once.
-  Eigen::VectorXd v_, ev_, qhat_dot_, theta_, dtheta_, deficit_, u_last_, descent_, previous_;
+  Eigen::VectorXd v_, ev_, qhat_dot_, theta_, dtheta_, deficit_, u_last_, descent_;
   Eigen::MatrixXd Y_, Dhat_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   void adapt(double* x);  // theta_hat in x to the next sample

@@ -146,7 +146,7 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
   const ProjectionSpec& pr = spec_.projection;
   if (physical_) {
     descent_ = -spec_.adaptation_sign * zeta_ev_;
-    physical_->rate(th, theta_, descent_, dth);
+    physical_->rate(theta_, descent_, dth);  // the bodies: project_state() after each step
   } else {
     for (int j = 0; j < p_; ++j)
       dth[j] = project(th[j], -spec_.adaptation_sign * spec_.gamma[j] * zeta_ev_[j], pr.lower[j], pr.upper[j], pr.delta[j]);

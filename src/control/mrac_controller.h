@@ -25,6 +25,10 @@ class MracController final : public Controller {
   void evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) override;
   void theta_hat(const double* x, Eigen::VectorXd& out) const override;
   void velocity_estimate(const ControlInput& in, const double* x, Eigen::VectorXd& out) const override;
+  // A chain's physically consistent estimate: eq. (16) in the right-hand side, the bodies and
+  // armatures by projection after each step (ChainPhysicalProjection::project).
+  bool projects() const override { return physical_ != nullptr; }
+  bool project_state(double* x) override { return physical_ && physical_->project(x + num_states() - e_); }
 
  private:
   const RobotModel& model_;

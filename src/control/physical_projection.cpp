@@ -1,6 +1,7 @@
 #include "control/physical_projection.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
@@ -17,6 +18,21 @@ namespace {
 // the unconstrained update (|n . d0| <= sqrt(n^T Gamma_pi n) sqrt(d^T Gamma d)): well below the
 // integrator's tolerances, far above rounding.
 constexpr double kQpTolerance = 1e-10;
+
+// project(): rounds of cuts, and the cuts' target above a floor, relative to the body's nominal
+// scale. A cut from an eigenvector misses by the second order of the rotation the projection
+// causes: after an integration step one or two rounds suffice; a body shrunk to a twentieth of
+// its size took up to 7 (test ChainPhysicalProjection.ProjectsOntoTheNearestPhysicalPoint). The
+// target, a millionth of the scale above the floor, moves the floor (0.1 of the scale) by nothing
+// that matters.
+constexpr int kCutRounds = 12;
+constexpr double kCutSlack = 1e-6;
+// An armature's cut is triggered below its floor by more than this fraction of its scale: an
+// armature of 0 that rounding leaves at -1e-17 must not restart the integration.
+constexpr double kTrigger = 1e-12;
+// A box cut's trigger beyond [a - delta, b + delta], relative to delta: above rounding, so that a
+// box met by an earlier cut is not cut again.
+constexpr double kBoxTolerance = 1e-9;
 
 struct FiberBasis {
   Eigen::MatrixXd pinv;  // K+ (11 n x p)
@@ -36,19 +52,13 @@ FiberBasis fiber_basis(const Eigen::MatrixXd& K) {
   return f;
 }
 
-// Per body, then per armature, from the nominal model: a body's constraint is on the soft
-// minimum of its pseudo-inertia's eigenvalues (robot/pseudo_inertia.h) with tau = kSoftness x
-// the nominal smallest eigenvalue, so that it implies lambda_min >= floor; a body whose nominal
-// pseudo-inertia is not positive definite (a massless link) is not constrained (scale 0). A
-// large tau flattens the constraint's curvature where two eigenvalues are small (a slender link:
-// 0.05 took ten times the right-hand sides on theory.md's stiff case); the layer then starts
-// halfway from the floor to the soft minimum's lowest value at the nominal, v (1 - tau/v log 4).
-constexpr double kSoftness = 0.5;
-
+// Per body, then per armature, from the nominal model: floor = margin x v, v the smaller of the
+// nominal and the initial value (a body's lambda_min, an armature), scale = v. A body whose
+// nominal pseudo-inertia is not positive definite (a massless link) is not constrained (scale 0);
+// an armature of 0 is held at >= 0 (scale 1).
 void floors(const Eigen::VectorXd& nominal, const Eigen::VectorXd* initial, int n, double margin,
-            Eigen::VectorXd& floor, Eigen::VectorXd& start, Eigen::VectorXd& scale) {
+            Eigen::VectorXd& floor, Eigen::VectorXd& scale) {
   floor.resize(2 * n);
-  start.resize(2 * n);
   scale.resize(2 * n);
   const auto value = [n](const Eigen::VectorXd& pi, int c) {
     return c < n ? pseudo_inertia_min_eigenvalue(pi.data() + 10 * c) : pi[10 * n + (c - n)];
@@ -57,8 +67,7 @@ void floors(const Eigen::VectorXd& nominal, const Eigen::VectorXd* initial, int 
     double v = value(nominal, c);
     if (initial && v > 0) v = std::min(v, std::max(value(*initial, c), 0.0));  // an estimate below the nominal
     floor[c] = margin * std::max(v, 0.0);
-    start[c] = 0.5 * (floor[c] + std::max(v, 0.0) * (c < n ? 1 - kSoftness * std::log(4.0) : 1.0));  // above
-    scale[c] = v > 0 ? v : c < n ? 0.0 : 1.0;  // an armature of 0 is held at >= 0
+    scale[c] = v > 0 ? v : c < n ? 0.0 : 1.0;
   }
 }
 
@@ -68,12 +77,6 @@ bool clear_of(const double* pi_i, double level) {
   Eigen::Matrix4d J = pseudo_inertia(pi_i);
   J.diagonal().array() -= level;
   return Eigen::LLT<Eigen::Matrix4d>(J).info() == Eigen::Success;
-}
-
-// The constrained value of constraint c of pi: a body's soft minimum eigenvalue, an armature.
-double level(const double* pi, int n, int c, const Eigen::VectorXd& scale, double* gradient = nullptr) {
-  if (c < n) return pseudo_inertia_soft_min(pi + 10 * c, kSoftness * scale[c], gradient);
-  return pi[10 * n + (c - n)];
 }
 
 // The smallest (value - floor) / scale over the constraints, its index, and the supergradient
@@ -187,108 +190,139 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
   const double c = p > 0 ? range.trace() / static_cast<double>(p) : 0.0;
   gamma_pi_ = range + c * f.null * f.null.transpose();
   if (initial_pi.size() != m) throw std::logic_error("ChainPhysicalProjection: sizes do not match");
-  floors(nominal_pi, &initial_pi, n_, margin, floor_, start_, scale_);
-  const Eigen::Index most = p + 2 * n_;
-  normal_.setZero(m, most);
-  gnormal_.setZero(m, most);
-  target_.setZero(most);
-  metric_.setZero(most);
-  rate0_.setZero(most);
-  support_.assign(static_cast<std::size_t>(most), -1);
-  width_.assign(static_cast<std::size_t>(most), 0);
-  qp_.reserve(static_cast<int>(most));
-  d0_.setZero(m);
-  theta_.setZero(p);
+  floors(nominal_pi, &initial_pi, n_, margin, floor_, scale_);
+  const Eigen::Index cuts = p + n_ + kCutRounds * 2 * n_;  // mostly one or two eigenvectors a body
+  cut_normal_.setZero(m, cuts);
+  cut_gnormal_.setZero(m, cuts);
+  cut_target_.setZero(cuts);
+  cut_metric_.setZero(cuts);
+  origin_.setZero(m);
+  cut_support_.assign(static_cast<std::size_t>(cuts), -1);
+  cut_width_.assign(static_cast<std::size_t>(cuts), 0);
+  cut_qp_.reserve(static_cast<int>(cuts));
 }
-
-double ChainPhysicalProjection::body_softness(int i) const { return kSoftness * scale_[i]; }
 
 void ChainPhysicalProjection::base(const double* pi, Eigen::VectorXd& theta) const {
   theta.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
 }
 
-void ChainPhysicalProjection::rate(const double* pi, const Eigen::VectorXd& theta, const Eigen::VectorXd& d,
-                                   double* dpi) {
-  const Eigen::Index m = K_.cols();
-  Eigen::Map<Eigen::VectorXd> out(dpi, m);
-  d0_.noalias() = G_ * d;  // the unconstrained update: K d0 = Gamma d
-  out = d0_;
-  active_ = 0;
-  // eq. (16)'s box: the outward rate of theta_j scaled by 1 - overshoot / delta (the normal is
-  // -+k_j, Gamma_pi times it -+G's column j, its metric Gamma_jj).
+void ChainPhysicalProjection::rate(const Eigen::VectorXd& theta, const Eigen::VectorXd& d,
+                                   double* dpi) const {
+  Eigen::Map<Eigen::VectorXd> out(dpi, K_.cols());
+  out.noalias() = G_ * d;  // the unconstrained update: K out = Gamma d
+  // eq. (16)'s box: the outward rate of theta_j scaled by 1 - overshoot / delta. The normals
+  // -+k_j are Gamma_pi-orthogonal (k_i^T Gamma_pi k_j = Gamma_ij), so each acting box's
+  // correction is its own: along Gamma_pi k_j = G's column j, changing theta_j alone.
   for (Eigen::Index j = 0; j < K_.rows(); ++j) {
-    if (!(gamma_[j] > 0)) continue;  // not adapted: its rate is 0 whatever else acts
+    if (!(gamma_[j] > 0)) continue;  // not adapted
     const double rate0 = gamma_[j] * d[j];
     const bool up = theta[j] >= upper_[j], down = theta[j] <= lower_[j];
-    if (!up && !down) continue;
-    const double sign = up ? -1.0 : 1.0;  // the inward normal is sign k_j
-
+    if ((!up || rate0 <= 0) && (!down || rate0 >= 0)) continue;
     const double f = up ? (theta[j] - upper_[j]) / delta_[j] : (lower_[j] - theta[j]) / delta_[j];
-    const double target = (1 - f) * (up ? std::max(rate0, 0.0) : std::min(rate0, 0.0));
-    gnormal_.col(active_) = sign * G_.col(j);
-    target_[active_] = sign * target;
-    metric_[active_] = gamma_[j];
-    rate0_[active_] = sign * rate0;  // n . d0 = sign k_j^T K+ Gamma d
-    support_[active_] = -1;          // dense, and Gamma_pi-orthogonal to every other box's
-    ++active_;
+    out += (-f * d[j]) * G_.col(j);  // theta_j' = (1 - f) gamma_j d_j, as eq. (16)
   }
-  double g[10];
-  for (int c = 0; c < 2 * n_; ++c) {
-    if (!(scale_[c] > 0)) continue;
-    if (c < n_ && clear_of(pi + 10 * c, start_[c] + kSoftness * scale_[c] * std::log(4.0))) continue;
-    const double value = level(pi, n_, c, scale_, g);  // value and gradient from one eigensolve
-    if (start_[c] > floor_[c] ? value >= start_[c] : value > floor_[c]) continue;
-    auto normal = normal_.col(active_);
-    normal.setZero();
-    if (c < n_) {
-      for (int k = 0; k < 10; ++k) normal[10 * c + k] = g[k];
-    } else {
-      normal[10 * n_ + (c - n_)] = 1.0;
-    }
-    auto gn = gnormal_.col(active_);
-    if (c < n_) gn.noalias() = gamma_pi_.middleCols<10>(10 * c) * normal.segment<10>(10 * c);
-    else gn = gamma_pi_.col(10 * n_ + (c - n_));
-    const double metric = normal.dot(gn);
-    if (!(metric > 0)) continue;  // not adapted in any direction that changes it
-    const double f = value <= floor_[c] ? 1.0 : (start_[c] - value) / (start_[c] - floor_[c]);
-    rate0_[active_] = normal.dot(d0_);
-    target_[active_] = (1 - f) * std::min(rate0_[active_], 0.0);
-    metric_[active_] = metric;
-    support_[active_] = c < n_ ? 10 * c : 10 * n_ + (c - n_);
-    width_[active_] = c < n_ ? 10 : 1;
-    ++active_;
-  }
-  if (active_ == 0) return;
-  const double reference = std::sqrt(d.dot(gamma_.cwiseProduct(d)));
-  if (!(reference > 0)) return;
-  // The projection in the Gamma_pi^-1 metric onto {n_a . out >= t_a}: out = d0 + sum l_a gn_a
-  // with multipliers l >= 0 from the bound-constrained dual, each constraint scaled to a unit
-  // metric and the update's size.
-  const int k = active_;
-  for (int a = 0; a < k; ++a) {
-    const double sa = std::sqrt(metric_[a]);
-    for (int b = 0; b <= a; ++b) {
-      double v = a == b ? metric_[a] : 0.0;  // two boxes: Gamma_pi-orthogonal
-      const int sparse = support_[a] >= 0 ? a : support_[b] >= 0 ? b : -1, other = sparse == a ? b : a;
-      if (sparse >= 0)  // a body's or an armature's normal has 10 or 1 entries
-        v = normal_.col(sparse).segment(support_[sparse], width_[sparse])
-                .dot(gnormal_.col(other).segment(support_[sparse], width_[sparse]));
-      qp_.M(a, b) = qp_.M(b, a) = v / (sa * std::sqrt(metric_[b]));
-    }
-    qp_.b[a] = (rate0_[a] - target_[a]) / (sa * reference);
-  }
-  qp_.solve(k, kQpTolerance);
-  for (int a = 0; a < k; ++a)
-    if (qp_.l[a] > 0) out += (qp_.l[a] * reference / std::sqrt(metric_[a])) * gnormal_.col(a);
 }
 
 bool ChainPhysicalProjection::admissible(const double* pi, double tol) {
-  for (int c = 0; c < 2 * n_; ++c)
-    if (scale_[c] > 0 && level(pi, n_, c, scale_) < floor_[c] - tol * scale_[c]) return false;
-  Eigen::VectorXd& theta = theta_;  // scratch: called per sample by the discrete controller
-  theta.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
-  for (Eigen::Index j = 0; j < theta.size(); ++j)
-    if (theta[j] < lower_[j] - delta_[j] * (1 + tol) || theta[j] > upper_[j] + delta_[j] * (1 + tol)) return false;
+  for (int c = 0; c < n_; ++c)
+    if (scale_[c] > 0 && !clear_of(pi + 10 * c, floor_[c] - tol * scale_[c]) &&
+        pseudo_inertia_min_eigenvalue(pi + 10 * c) < floor_[c] - tol * scale_[c])
+      return false;
+  for (int j = 0; j < n_; ++j)
+    if (scale_[n_ + j] > 0 && pi[10 * n_ + j] < floor_[n_ + j] - tol * scale_[n_ + j]) return false;
+  theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  for (Eigen::Index j = 0; j < theta_.size(); ++j)
+    if (theta_[j] < lower_[j] - delta_[j] * (1 + tol) || theta_[j] > upper_[j] + delta_[j] * (1 + tol)) return false;
+  return true;
+}
+
+// Appends, from slot k on, a cut for every constraint pi violates: the box's reach (normal
+// -+k_j, Gamma_pi times it -+G's column j), a body's eigenvectors below its floor, an armature.
+// Returns the new count (k when pi is in the set; capped at the storage).
+int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box) {
+  const int capacity = static_cast<int>(cut_target_.size()), entry = k;
+  const auto push = [&](int support, int width, double target) {
+    auto gn = cut_gnormal_.col(k);
+    if (width == 10) gn.noalias() = gamma_pi_.middleCols<10>(support) * cut_normal_.col(k).segment<10>(support);
+    else gn = gamma_pi_.col(support);
+    const double metric = cut_normal_.col(k).segment(support, width).dot(gn.segment(support, width));
+    if (!(metric > 0)) return;  // not adapted in any direction that changes it
+    cut_target_[k] = target, cut_metric_[k] = metric, cut_support_[static_cast<std::size_t>(k)] = support;
+    cut_width_[static_cast<std::size_t>(k)] = width;
+    ++k;
+  };
+  double g[10];
+  for (int c = 0; c < n_; ++c) {
+    if (!(scale_[c] > 0) || clear_of(pi + 10 * c, floor_[c])) continue;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(pseudo_inertia(pi + 10 * c));
+    for (int e = 0; e < 4 && k < capacity && eig.eigenvalues()[e] < floor_[c]; ++e) {
+      pseudo_inertia_form_gradient(eig.eigenvectors().col(e), g);
+      cut_normal_.col(k).setZero();
+      for (int i = 0; i < 10; ++i) cut_normal_(10 * c + i, k) = g[i];
+      push(10 * c, 10, floor_[c] + kCutSlack * scale_[c]);
+    }
+  }
+  for (int j = 0; j < n_ && k < capacity; ++j) {
+    const int c = n_ + j, at = 10 * n_ + j;
+    if (!(scale_[c] > 0) || pi[at] >= floor_[c] - kTrigger * scale_[c]) continue;
+    cut_normal_.col(k).setZero();
+    cut_normal_(at, k) = 1.0;
+    push(at, 1, floor_[c] + kCutSlack * scale_[c]);
+  }
+  // The box only after a cut or with one: eq. (16) in the right-hand side keeps it, to the
+  // integrator's rounding, which alone must not restart the integration at every step.
+  if (!box && k == entry) return k;
+  theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  for (Eigen::Index j = 0; j < theta_.size() && k < capacity; ++j) {
+    const double reach = kBoxTolerance * delta_[j];
+    const bool up = theta_[j] > upper_[j] + delta_[j] + reach, down = theta_[j] < lower_[j] - delta_[j] - reach;
+    if (!(gamma_[j] > 0) || (!up && !down)) continue;
+    const double sign = up ? -1.0 : 1.0;  // inward
+    cut_normal_.col(k) = sign * K_.row(j).transpose();
+    cut_gnormal_.col(k) = sign * G_.col(j);
+    cut_target_[k] = up ? -(upper_[j] + delta_[j]) : lower_[j] - delta_[j];
+    cut_metric_[k] = gamma_[j];
+    cut_support_[static_cast<std::size_t>(k)] = -1;  // dense
+    ++k;
+  }
+  return k;
+}
+
+bool ChainPhysicalProjection::project(double* pi_ptr, bool box) {
+  const Eigen::Index m = K_.cols();
+  Eigen::Map<Eigen::VectorXd> pi(pi_ptr, m);
+  int k = add_cuts(pi_ptr, 0, box);
+  if (k == 0) return false;
+  origin_ = pi;
+  for (int round = 0; round < kCutRounds && k > 0; ++round) {
+    // The projection of the origin onto {n_a . x >= t_a}: x = origin + sum l_a gn_a, l >= 0 from
+    // the dual, each cut scaled to a unit metric and the largest violation's size.
+    double reference = 0;
+    for (int a = 0; a < k; ++a)
+      reference = std::max(reference, (cut_target_[a] - cut_normal_.col(a).dot(origin_)) / std::sqrt(cut_metric_[a]));
+    if (!(reference > 0)) break;
+    for (int a = 0; a < k; ++a) {
+      const double sa = std::sqrt(cut_metric_[a]);
+      for (int b = 0; b <= a; ++b) {
+        double v = a == b ? cut_metric_[a] : 0.0;  // two boxes: Gamma_pi-orthogonal
+        const int sb = cut_support_[static_cast<std::size_t>(b)], sa_ = cut_support_[static_cast<std::size_t>(a)];
+        const int sparse = sa_ >= 0 ? a : sb >= 0 ? b : -1, other = sparse == a ? b : a;
+        if (sparse >= 0) {
+          const int at = cut_support_[static_cast<std::size_t>(sparse)], w = cut_width_[static_cast<std::size_t>(sparse)];
+          v = cut_normal_.col(sparse).segment(at, w).dot(cut_gnormal_.col(other).segment(at, w));
+        }
+        cut_qp_.M(a, b) = cut_qp_.M(b, a) = v / (sa * std::sqrt(cut_metric_[b]));
+      }
+      cut_qp_.b[a] = (cut_normal_.col(a).dot(origin_) - cut_target_[a]) / (sa * reference);
+    }
+    cut_qp_.solve(k, kQpTolerance);
+    pi = origin_;
+    for (int a = 0; a < k; ++a)
+      if (cut_qp_.l[a] > 0) pi += (cut_qp_.l[a] * reference / std::sqrt(cut_metric_[a])) * cut_gnormal_.col(a);
+    const int before = k;
+    k = add_cuts(pi_ptr, k, true);
+    if (k == before) break;  // in the set (or out of storage)
+  }
   return true;
 }
 
@@ -300,12 +334,12 @@ PhysicalLift lift_to_physical(const Eigen::MatrixXd& K, const Eigen::VectorXd& n
   const double s = theta_n.squaredNorm() > 0 ? theta.dot(theta_n) / theta_n.squaredNorm() : 1.0;
   PhysicalLift lift;
   const Eigen::VectorXd start_pi = s * nominal_pi + f.pinv * (theta - s * theta_n);
-  Eigen::VectorXd floor, start, scale, gradient;
-  floors(nominal_pi, nullptr, n, 0.0, floor, start, scale);  // floors 0: margins relative to the nominal
+  Eigen::VectorXd floor, scale, gradient;
+  floors(nominal_pi, nullptr, n, 0.0, floor, scale);  // floors 0: margins relative to the nominal
   for (int j = 0; j < n; ++j)
     if (!(nominal_pi[10 * n + j] > 0)) scale[n + j] = 0;  // a nominal armature of 0: only >= 0, checked below
   // Projected supergradient ascent of the worst relative margin along the fiber (concave: each
-  // is a soft minimum eigenvalue of a matrix linear in pi, or an armature), until every body is
+  // is the smallest eigenvalue of a matrix linear in pi, or an armature), until every body is
   // at twice the margin's share of its nominal value; the best point is kept.
   Eigen::VectorXd pi = start_pi;
   int which = 0;

@@ -8,19 +8,15 @@
 // for which K Gamma_pi K^T = Gamma: theta_hat = K pi_hat follows the base-parameter law exactly
 // while no constraint acts, and the null-space part lets pi_hat slide along its fiber (changing no
 // torque) to stay physical. c = tr(K+ Gamma K+^T) / p puts both parts on one scale.
-// Constraints, each removing the outward part of the update in the Gamma_pi metric:
-//   eq. (16)'s box on theta_j = k_j^T pi (exactly eq. (16) when only boxes act, since the box
-//     normals are Gamma_pi-orthogonal);
-//   per body the soft minimum of J_i(pi_hat)'s eigenvalues >= floor_i (so lambda_min >= floor_i:
-//     the soft minimum is smooth where bodies of revolution make lambda_min's gradient jump),
-//     and per joint armature_i >= floor, with floor = margin x the smaller of the nominal and the
-//     initial value, removed fully at the floor and linearly less up to twice the floor (at once
-//     at the floor when the nominal armature is 0).
-// Several acting constraints are met together: the update is projected, in the Gamma_pi^-1
-// metric, onto the polyhedron of their half-spaces (a small bound-constrained QP for the
-// multipliers, BoundQp), which adds only nonnegative multiples of Gamma_pi times the constraint
-// normals: the Lyapunov function's derivative keeps its sign (theory.md derives it). Nothing allocates after
-// construction; one object per controller (it holds scratch).
+// Constraints:
+//   eq. (16)'s box on theta_j = k_j^T pi, in the rate (exactly eq. (16): the box normals are
+//     Gamma_pi-orthogonal);
+//   per body lambda_min(J_i(pi_hat)) >= floor_i and per joint armature_i >= floor, floor = margin
+//     x the smaller of the nominal and the initial value, by project() after each integration
+//     step (or sample): the projection onto this convex set in the Gamma_pi^-1 metric, so the
+//     Lyapunov function's parameter term never grows (theory.md derives it). In the rate, these
+//     constraints made the ODE stiff for slender links (a smallest eigenvalue 1e-5 of the others).
+// Nothing allocates after construction; one object per controller (it holds scratch).
 #pragma once
 
 #include <Eigen/Core>
@@ -56,19 +52,31 @@ class ChainPhysicalProjection {
   int num_standard() const { return static_cast<int>(K_.cols()); }
   // theta = K pi (theta sized p).
   void base(const double* pi, Eigen::VectorXd& theta) const;
-  // The update of pi_hat (written to dpi, 11 n) for the base-parameter direction d (p): without
-  // constraints, K dpi = Gamma d. theta = K pi.
-  void rate(const double* pi, const Eigen::VectorXd& theta, const Eigen::VectorXd& d, double* dpi);
-  // The constraints' levels: body i is outside below body_floor(i) (of its pseudo-inertia's
-  // soft minimum eigenvalue, so of lambda_min too), armature j below armature_floor(j). A body
-  // whose nominal pseudo-inertia is not positive definite (a massless link) is not constrained.
+  // The update of pi_hat (written to dpi, 11 n) for the base-parameter direction d (p) at
+  // theta = K pi_hat: Gamma_pi K^T d with eq. (16)'s box on every theta_j, so that K dpi is the
+  // base-parameter law's projected update exactly. Bodies and armatures are kept by project().
+  void rate(const Eigen::VectorXd& theta, const Eigen::VectorXd& d, double* dpi) const;
+  // Moves pi (11 n, in place) to the nearest point, in the Gamma_pi^-1 metric, of the set where
+  // every body's lambda_min and every armature is at or above its floor and K pi is within
+  // [a - delta, b + delta]; false (pi unchanged) when pi is in it already. The set is convex
+  // and met by cutting planes: each round adds the half-spaces v^T J_i v >= floor_i of the
+  // eigenvectors v of the bodies below their floors (robot/pseudo_inertia.h), and pi is the
+  // projection of the original point onto all cuts so far (the multipliers' QP, BoundQp). Each
+  // cut contains the set, so for every pi* in it (the true parameters, in particular) the
+  // distance (pi - pi*)^T Gamma_pi^-1 (pi - pi*) never grows: the step of Moreau's catching-up
+  // scheme for the projected law (docs/theory.md). At most kCutRounds rounds; true when pi moved.
+  // box false: the box is checked only once a body or an armature is cut (the continuous law's
+  // rate keeps it, to the integrator's rounding); true: always (an Euler step can leave it).
+  bool project(double* pi, bool box = false);
+  // The floors: body i's lambda_min(J_i) >= body_floor(i) [kg m^2], armature j >= armature_floor(j)
+  // [kg m^2]. A body whose nominal pseudo-inertia is not positive definite (a massless link) is
+  // not constrained.
   bool body_constrained(int i) const { return scale_[i] > 0; }
   double body_floor(int i) const { return floor_[i]; }
-  double body_softness(int i) const;  // tau of body i's soft minimum [kg m^2]
   double armature_floor(int j) const { return floor_[n_ + j]; }
-  // True when every body and armature of pi is at or above its floor (within tol x the
-  // nominal scale) and K pi is within the box's reach [a - delta, b + delta]. No allocation
-  // (scratch: not const).
+  // True when every body's lambda_min and every armature of pi is at or above its floor (within
+  // tol x the nominal scale) and K pi is within [a - delta, b + delta] (within tol x delta): the
+  // set project() keeps. No allocation (scratch: not const).
   bool admissible(const double* pi, double tol = 0);
   // Gamma_pi (11 n x 11 n, symmetric positive semidefinite; definite when every gamma_j > 0).
   const Eigen::MatrixXd& gain() const { return gamma_pi_; }
@@ -76,14 +84,15 @@ class ChainPhysicalProjection {
  private:
   Eigen::MatrixXd K_, G_, gamma_pi_;  // G = Gamma_pi K^T = K+ Gamma
   Eigen::VectorXd lower_, upper_, delta_, gamma_;
-  Eigen::VectorXd floor_, start_, scale_;  // per body then per armature
+  Eigen::VectorXd floor_, scale_;  // per body then per armature
   int n_ = 0;
-  // Scratch: the acting constraints' normals, Gamma_pi times them, targets and metrics.
-  Eigen::MatrixXd normal_, gnormal_;
-  Eigen::VectorXd target_, metric_, rate0_, d0_, theta_;
-  std::vector<int> support_, width_;  // a body's or armature's normal: first entry, count; box: -1
-  BoundQp qp_;
-  int active_ = 0;
+  Eigen::VectorXd theta_;  // scratch
+  // project()'s cuts, up to capacity: normals, Gamma_pi times them, targets, supports.
+  Eigen::MatrixXd cut_normal_, cut_gnormal_;
+  Eigen::VectorXd cut_target_, cut_metric_, origin_;
+  std::vector<int> cut_support_, cut_width_;
+  BoundQp cut_qp_;
+  int add_cuts(const double* pi, int k, bool box);
 };
 
 // A physical pi with K pi = theta (every body's pseudo-inertia positive definite, every armature

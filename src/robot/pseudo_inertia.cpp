@@ -33,6 +33,11 @@ void add_quadratic_form_gradient(const Eigen::Vector4d& v, double w, double* g) 
 
 }  // namespace
 
+void pseudo_inertia_form_gradient(const Eigen::Vector4d& v, double* gradient) {
+  for (int k = 0; k < 10; ++k) gradient[k] = 0;
+  add_quadratic_form_gradient(v, 1.0, gradient);
+}
+
 double pseudo_inertia_min_eigenvalue(const double* pi_i, double* gradient) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(
       pseudo_inertia(pi_i), gradient ? Eigen::ComputeEigenvectors : Eigen::EigenvaluesOnly);
@@ -41,20 +46,6 @@ double pseudo_inertia_min_eigenvalue(const double* pi_i, double* gradient) {
     add_quadratic_form_gradient(eig.eigenvectors().col(0), 1.0, gradient);
   }
   return eig.eigenvalues()[0];
-}
-
-double pseudo_inertia_soft_min(const double* pi_i, double tau, double* gradient) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(
-      pseudo_inertia(pi_i), gradient ? Eigen::ComputeEigenvectors : Eigen::EigenvaluesOnly);
-  const Eigen::Vector4d& lambda = eig.eigenvalues();  // ascending
-  Eigen::Vector4d w;
-  for (int k = 0; k < 4; ++k) w[k] = std::exp(-(lambda[k] - lambda[0]) / tau);  // <= 1: no overflow
-  const double sum = w.sum();
-  if (gradient) {
-    for (int k = 0; k < 10; ++k) gradient[k] = 0;
-    for (int k = 0; k < 4; ++k) add_quadratic_form_gradient(eig.eigenvectors().col(k), w[k] / sum, gradient);
-  }
-  return lambda[0] - tau * std::log(sum);
 }
 
 }  // namespace mrac

@@ -21,11 +21,9 @@ Eigen::Matrix4d pseudo_inertia(const double* pi_i);
 // function everywhere).
 double pseudo_inertia_min_eigenvalue(const double* pi_i, double* gradient = nullptr);
 
-// The soft minimum -tau log(sum_k exp(-lambda_k / tau)) of J's eigenvalues, tau > 0 [units of
-// J]: concave in pi_i (a concave symmetric function of the eigenvalues), between lambda_min -
-// tau log 4 and lambda_min, and smooth where lambda_min is not: bodies of revolution have two
-// equal smallest eigenvalues, whose eigenvector (so lambda_min's gradient) jumps. gradient (10
-// values, may be null): sum_k w_k v_k^T (dJ/dpi_i) v_k with the softmax weights w_k.
-double pseudo_inertia_soft_min(const double* pi_i, double tau, double* gradient = nullptr);
+// The gradient (10 values, written to gradient) of v^T J(pi_i) v with respect to pi_i for a
+// fixed v (4 values): exact, J being linear in pi_i. For a unit v, v^T J v >= l is a half-space
+// that contains every pi_i with J(pi_i) >= l 1: a cut of the body's semidefinite constraint.
+void pseudo_inertia_form_gradient(const Eigen::Vector4d& v, double* gradient);
 
 }  // namespace mrac

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "common/error.h"
@@ -168,6 +169,9 @@ class ClosedLoop {
     return controller_->discrete() ? discrete_state_.data() : x.data() + ctrl_offset_;
   }
   void set_budget(long budget) { rhs_budget_ = budget; }
+  // The controller's projection after a step (Controller::project_state): true when x changed.
+  bool projects() const { return !controller_->discrete() && controller_->projects(); }
+  bool project(State& x) { return projects() && controller_->project_state(x.data() + ctrl_offset_); }
 
  private:
   bool is_sample_time(double t) const {
@@ -244,6 +248,56 @@ class ClosedLoop {
   bool payload_applied_ = false;
   long rhs_count_ = 0, rhs_budget_ = 0;
 };
+
+// odeint's integrate_times for a controller that projects its state (ClosedLoop::project) after
+// every accepted step: the same steps and outputs as integrate_times, the outputs interpolated
+// and then projected, the stepper restarted from a projected state (its FSAL derivative is then
+// stale). x: in, the state at times.front(); out, at times.back().
+template <class DenseStepper, class Observer>
+void integrate_dense_projected(DenseStepper& st, ClosedLoop& loop, State& x, const std::vector<double>& times, double dt, State& out,
+                               Observer& observer) {
+  const double last = times.back();
+  const auto at_or_before = [](double t1, double t2) { return t1 - t2 <= std::numeric_limits<double>::epsilon(); };
+  loop.project(x);
+  st.initialize(x, times.front(), dt);
+  observer(x, times.front());
+  std::size_t i = 1;
+  while (i < times.size()) {
+    if (at_or_before(st.current_time() + st.current_time_step(), last)) {
+      st.do_step(std::ref(loop));
+    } else {  // the last step ends on the last time
+      st.initialize(st.current_state(), st.current_time(), last - st.current_time());
+      st.do_step(std::ref(loop));
+    }
+    // Outputs inside the step first (they interpolate it), then the projection and restart.
+    for (; i < times.size() && at_or_before(times[i], st.current_time()); ++i) {
+      st.calc_state(times[i], out);
+      loop.project(out);
+      observer(out, times[i]);
+    }
+    x = st.current_state();
+    if (loop.project(x)) st.initialize(x, st.current_time(), st.current_time_step());
+  }
+  x = st.current_state();
+}
+
+// The same for the fixed-step RK4: steps of dt, shortened to land on each time.
+template <class Observer>
+void integrate_fixed_projected(odeint::runge_kutta4<State>& st, ClosedLoop& loop, State& x,
+                               const std::vector<double>& times, double dt, Observer& observer) {
+  loop.project(x);
+  double t = times.front();
+  observer(x, t);
+  for (std::size_t i = 1; i < times.size(); ++i) {
+    while (t < times[i] && !(times[i] - t <= std::numeric_limits<double>::epsilon())) {
+      const double h = std::min(dt, times[i] - t);
+      st.do_step(std::ref(loop), x, t, h);
+      t += h;
+      loop.project(x);
+    }
+    observer(x, times[i]);
+  }
+}
 
 std::vector<double> segment_boundaries(const ScenarioSpec& s) {
   std::vector<double> b{0.0, s.duration};
@@ -469,6 +523,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
   times.reserve(static_cast<std::size_t>(n_out) + 3);
   is_output.reserve(static_cast<std::size_t>(n_out) + 3);
   odeint::runge_kutta4<State> rk4;
+  State projected(x.size());  // an output, interpolated, then projected
   auto stepper = odeint::make_dense_output(s.atol, s.rtol, odeint::runge_kutta_dopri5<State>());
   try {
     double dt = s.dt;
@@ -497,7 +552,12 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
       auto observer = [&](const State& xs, double t) {
         if (is_output[idx++]) record(xs, t);
       };
-      if (s.integrator == "rk4") {
+      if (loop.projects() && s.integrator == "rk4") {
+        integrate_fixed_projected(rk4, loop, x, times, s.dt, observer);
+      } else if (loop.projects()) {
+        integrate_dense_projected(stepper, loop, x, times, dt, projected, observer);
+        dt = std::max(stepper.current_time_step(), 1e-9);
+      } else if (s.integrator == "rk4") {
         odeint::integrate_times(boost::ref(rk4), std::ref(loop), x, times.begin(), times.end(), s.dt, observer);
       } else {
         // integrate_times re-initializes the stepper at the segment start (no stale FSAL state).

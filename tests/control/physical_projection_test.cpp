@@ -1,7 +1,7 @@
 // The physically consistent estimate of a chain's MRAC (control/physical_projection.h), against
-// oracles: finite differences and the eigenvalues for the pseudo-inertia's soft minimum, the
-// KKT conditions for the multipliers' QP, the base-parameter law and eq. (16) where no body
-// constraint acts, and D(q, theta_hat) over a closed-loop run.
+// oracles: linearity and the eigenvalues for the pseudo-inertia's cuts, the KKT conditions for
+// the multipliers' QP, the base-parameter law and eq. (16) for the rate, the variational
+// inequality of the nearest point for the projection, and D(q, theta_hat) over a closed-loop run.
 #include "control/physical_projection.h"
 
 #include <gtest/gtest.h>
@@ -45,53 +45,24 @@ Vector10d random_body(std::mt19937& rng) {
   return p;
 }
 
-// A central difference with the step h = 1e-4 tau: the soft minimum curves on the scale tau, so
-// the truncation error h^2 f''' / 6 ~ 2e-9 |g|, and rounding eps lambda / h ~ 2e-11; the
-// gradient's entries are of order 1.
-constexpr double kFdStepOfTau = 1e-4;
-constexpr double kFdTolerance = 1e-7;
-
-TEST(PseudoInertia, SoftMinimumBracketsTheSmallestEigenvalueAndItsGradientIsTheDerivative) {
+// v^T J(pi) v is linear in pi, so its gradient g satisfies v^T J(pi) v = g . pi exactly: the
+// identity to rounding (1e-14 of the largest term), on random bodies and directions; and the
+// smallest eigenvalue's gradient is the form's at its eigenvector.
+TEST(PseudoInertia, TheFormsGradientIsExactAndGivesTheSmallestEigenvaluesGradient) {
   std::mt19937 rng(7);
+  std::normal_distribution<double> z;
   for (int trial = 0; trial < 50; ++trial) {
-    Vector10d p = random_body(rng);
-    const Eigen::Vector4d lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(pseudo_inertia(p.data())).eigenvalues();
-    const double tau = 0.05 * lambda[0];
-    double g[10], gmin[10];
-    const double soft = pseudo_inertia_soft_min(p.data(), tau, g);
-    EXPECT_NEAR(pseudo_inertia_min_eigenvalue(p.data(), gmin), lambda[0], 1e-14 * lambda[3]);
-    EXPECT_LE(soft, lambda[0]);
-    EXPECT_GE(soft, lambda[0] - tau * std::log(4.0) - 1e-15);
-    for (int k = 0; k < 10; ++k) {
-      Vector10d a = p, b = p;
-      const double h = kFdStepOfTau * tau;
-      a[k] += h, b[k] -= h;
-      const double fd = (pseudo_inertia_soft_min(a.data(), tau) - pseudo_inertia_soft_min(b.data(), tau)) / (2 * h);
-      EXPECT_NEAR(g[k], fd, kFdTolerance) << "trial " << trial << ", parameter " << k;
-    }
-  }
-}
-
-TEST(PseudoInertia, SoftMinimumIsSmoothWhereTheSmallestEigenvalueIsDouble) {
-  // A uniform cylinder about its centre: two equal smallest eigenvalues (the radial second
-  // moments m r^2 / 4 when its length makes them the smallest), where lambda_min's gradient jumps.
-  const double m = 2, r = 0.3, h = 0.1;
-  Vector10d p = Vector10d::Zero();
-  p[0] = m;
-  p[4] = p[7] = m * (3 * r * r + h * h) / 12;
-  p[9] = m * r * r / 2;
-  const Eigen::Vector4d lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(pseudo_inertia(p.data())).eigenvalues();
-  ASSERT_LT(lambda[0], lambda[2]);
-  const double tau = 0.05 * lambda[0];
-  double g0[10], g1[10], g2[10];
-  pseudo_inertia_soft_min(p.data(), tau, g0);
-  Vector10d a = p, b = p;
-  a[4] += 1e-9, b[7] += 1e-9;  // split the double eigenvalue one way, then the other
-  pseudo_inertia_soft_min(a.data(), tau, g1);
-  pseudo_inertia_soft_min(b.data(), tau, g2);
-  for (int k = 0; k < 10; ++k) {
-    EXPECT_NEAR(g1[k], g0[k], 1e-6) << k;
-    EXPECT_NEAR(g2[k], g0[k], 1e-6) << k;
+    const Vector10d p = random_body(rng);
+    const Eigen::Vector4d v = Eigen::Vector4d(z(rng), z(rng), z(rng), z(rng)).normalized();
+    double g[10];
+    pseudo_inertia_form_gradient(v, g);
+    const double form = v.dot(pseudo_inertia(p.data()) * v);
+    EXPECT_NEAR(Eigen::Map<const Vector10d>(g).dot(p), form, 1e-14 * p.cwiseAbs().maxCoeff()) << "trial " << trial;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(pseudo_inertia(p.data()));
+    double gmin[10], gv[10];
+    EXPECT_NEAR(pseudo_inertia_min_eigenvalue(p.data(), gmin), eig.eigenvalues()[0], 1e-14 * eig.eigenvalues()[3]);
+    pseudo_inertia_form_gradient(eig.eigenvectors().col(0), gv);
+    for (int k = 0; k < 10; ++k) EXPECT_NEAR(gmin[k], gv[k], 1e-12) << "trial " << trial;
   }
 }
 
@@ -156,7 +127,7 @@ TEST(ChainPhysicalProjection, WhereNothingActsThetaHatFollowsTheBaseParameterLaw
   Eigen::VectorXd theta = arm.K * pi, dpi(pi.size());
   for (unsigned seed = 1; seed <= 5; ++seed) {
     const Eigen::VectorXd d = random_direction(arm.p, seed);
-    proj.rate(pi.data(), theta, d, dpi.data());
+    proj.rate(theta, d, dpi.data());
     const Eigen::VectorXd expected = spec.gamma.cwiseProduct(d);
     // K K+ = I to rounding: relative 1e-12 of the update's size.
     EXPECT_LE((arm.K * dpi - expected).norm(), 1e-12 * expected.norm()) << "seed " << seed;
@@ -184,7 +155,7 @@ TEST(ChainPhysicalProjection, ABoxAloneActsAsEquationSixteen) {
   Eigen::VectorXd dpi(pi.size());
   for (unsigned seed = 1; seed <= 8; ++seed) {
     const Eigen::VectorXd d = random_direction(arm.p, seed);
-    proj.rate(pi.data(), theta, d, dpi.data());
+    proj.rate(theta, d, dpi.data());
     const Eigen::VectorXd got = arm.K * dpi;
     for (int j = 0; j < arm.p; ++j) {
       const double expected = project(theta[j], spec.gamma[j] * d[j], pr.lower[j], pr.upper[j], pr.delta[j]);
@@ -194,49 +165,59 @@ TEST(ChainPhysicalProjection, ABoxAloneActsAsEquationSixteen) {
   }
 }
 
-TEST(ChainPhysicalProjection, ABodyAtItsFloorIsNotLoweredAndTheLyapunovFunctionStillDecreases) {
+// project() against the variational inequality that characterizes the nearest point P of a
+// convex set C to x in the metric W = Gamma_pi^-1: P in C and (x - P)^T W (y - P) <= 0 for every y
+// in C; hence also |P - y|_W <= |x - y|_W, the Lyapunov function's parameter term not growing.
+// Gamma is made positive in every entry (so W exists) and the box wide (the bodies alone act);
+// x: the nominal with one to three bodies shrunk below their floors (J scaled by 0.02-0.09,
+// floors at 0.1) and the rest perturbed; y: the nominal with every body and armature scaled by
+// 0.5-1.5 (physical, far above the floors).
+TEST(ChainPhysicalProjection, ProjectsOntoTheNearestPhysicalPoint) {
   Ur5 arm;
   const MracSpec& spec = arm.design.controller.mrac;
-  ProjectionSpec wide = spec.projection;  // no box acts: the body constraint alone
+  const Eigen::VectorXd gamma = spec.gamma.cwiseMax(0.1 * spec.gamma.maxCoeff());
+  ProjectionSpec wide = spec.projection;
   wide.lower.setConstant(-1e6), wide.upper.setConstant(1e6);
-  ChainPhysicalProjection proj(arm.K, arm.nominal, arm.nominal, spec.gamma, wide, spec.projection.consistency_margin);
-  const int body = 5;
-  // pi_hat: body 5 shrunk about its origin (J scaled) until its soft minimum is at the floor.
-  Eigen::VectorXd pi = arm.nominal;
-  const double tau = proj.body_softness(body);
-  double lo = 0, hi = 1;
-  for (int it = 0; it < 60; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    Eigen::VectorXd t = arm.nominal;
-    t.segment<10>(10 * body) *= mid;
-    (pseudo_inertia_soft_min(t.data() + 10 * body, tau) > proj.body_floor(body) ? hi : lo) = mid;
+  ChainPhysicalProjection proj(arm.K, arm.nominal, arm.nominal, gamma, wide, spec.projection.consistency_margin);
+  const Eigen::LLT<Eigen::MatrixXd> metric(proj.gain());
+  ASSERT_EQ(metric.info(), Eigen::Success);
+  const auto inner = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return a.dot(metric.solve(b)); };
+  const int n = static_cast<int>(arm.nominal.size() / 11);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Eigen::VectorXd> inside;
+  for (int k = 0; k < 40; ++k) {
+    Eigen::VectorXd y = arm.nominal;
+    for (int b = 0; b < n; ++b) y.segment<10>(10 * b) *= 0.5 + u(rng);
+    y.tail(n) *= 0.5 + u(rng);
+    ASSERT_TRUE(proj.admissible(y.data()));
+    Eigen::VectorXd same = y;
+    EXPECT_FALSE(proj.project(same.data())) << "a point of the set is left alone";
+    EXPECT_EQ(same, y);
+    inside.push_back(y);
   }
-  pi.segment<10>(10 * body) *= hi;
-  const Eigen::VectorXd theta = arm.K * pi;
-  const Eigen::MatrixXd& gain = proj.gain();
-  const Eigen::VectorXd pi_star = arm.nominal;  // a physical parameter set above the floors
-  double g[10];
-  pseudo_inertia_soft_min(pi.data() + 10 * body, tau, g);
-  Eigen::VectorXd normal = Eigen::VectorXd::Zero(pi.size());
-  normal.segment<10>(10 * body) = Eigen::Map<const Vector10d>(g);
-  // Concavity: n . (pi_hat - pi*) <= softmin(pi_hat) - softmin(pi*) < 0, so a correction
-  // Gamma_pi n mu with mu >= 0 can only lower (pi_hat - pi*)^T Gamma_pi^-1 (pi_hat - pi*)'.
-  ASSERT_LT(normal.dot(pi - pi_star), 0);
-  int lowered = 0;
-  for (unsigned seed = 1; seed <= 20; ++seed) {
-    const Eigen::VectorXd d = random_direction(arm.p, seed);
-    Eigen::VectorXd dpi(pi.size());
-    proj.rate(pi.data(), theta, d, dpi.data());
-    const Eigen::VectorXd d0 = gain * arm.K.transpose() * d;
-    const double free_rate = normal.dot(d0), rate = normal.dot(dpi);
-    lowered += free_rate < 0;
-    EXPECT_GE(rate, -1e-10 * std::abs(free_rate)) << "seed " << seed;  // fully removed at the floor
-    const Eigen::VectorXd gn = gain * normal;
-    const double mu = normal.dot(dpi - d0) / normal.dot(gn);
-    EXPECT_GE(mu * normal.dot(gn), -1e-12 * normal.norm() * d0.norm()) << "seed " << seed;  // rounding
-    EXPECT_LE((dpi - d0 - mu * gn).norm(), 1e-12 * d0.norm()) << "seed " << seed << ": the correction is along Gamma_pi n";
+  int cut_bodies = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    Eigen::VectorXd x = arm.nominal;
+    for (int b = 0; b < n; ++b) x.segment<10>(10 * b) *= 0.8 + 0.4 * u(rng);
+    for (int c = 0; c < 1 + trial % 3; ++c) {
+      const int b = static_cast<int>(u(rng) * n) % n;
+      if (!proj.body_constrained(b)) continue;
+      x.segment<10>(10 * b) = arm.nominal.segment<10>(10 * b) * (0.02 + 0.07 * u(rng));
+      ++cut_bodies;
+    }
+    Eigen::VectorXd P = x;
+    ASSERT_TRUE(proj.project(P.data())) << "trial " << trial;
+    EXPECT_TRUE(proj.admissible(P.data())) << "trial " << trial;
+    const double dx = std::sqrt(inner(x - P, x - P));
+    for (const Eigen::VectorXd& y : inside) {
+      const double dy = std::sqrt(inner(y - P, y - P));
+      // The multipliers' QP is solved to 1e-10 of the largest violation: relative 1e-8.
+      EXPECT_LE(inner(x - P, y - P), 1e-8 * dx * dy) << "trial " << trial;
+      EXPECT_LE(dy, std::sqrt(inner(y - x, y - x)) * (1 + 1e-12)) << "trial " << trial;
+    }
   }
-  EXPECT_GT(lowered, 3) << "the directions must include ones the unconstrained law would lower the body by";
+  EXPECT_GT(cut_bodies, 30);
 }
 
 TEST(ChainPhysicalProjection, LiftsAScaledEstimateAndRefusesOneNoBodiesHave) {
@@ -298,8 +279,10 @@ TEST(ChainPhysicalProjection, KeepsThePapersRunPhysicalWhereThePapersLawDoesNot)
 }
 
 // theory.md's stiff case: the URDF arm (slender links) from 0.6 theta with a 0.5 rad step over
-// 2 s, where the law pushes hard against the physical set. It completes; the right-hand sides
-// it takes are the figure that keeps the projection opt-in.
+// 2 s, where the law pushes hard against the physical set. With the bodies' constraints in the
+// right-hand side it took 48 626 right-hand sides against 1508 without (theory.md); projected
+// after each step it must cost no more than a restart per step (dopri5: 6 right-hand sides a
+// step, 7 with the restart), so under twice the unconstrained count.
 TEST(ChainPhysicalProjection, CompletesTheStiffCaseOfSlenderLinks) {
   long rhs[2] = {0, 0};
   for (const bool physical : {false, true}) {
@@ -311,6 +294,7 @@ TEST(ChainPhysicalProjection, CompletesTheStiffCaseOfSlenderLinks) {
     rhs[physical] = r.rhs_evaluations;
   }
   std::printf("stiff case: %ld right-hand sides with the projection, %ld without\n", rhs[1], rhs[0]);
+  EXPECT_LT(rhs[1], 2 * rhs[0]);
 }
 
 }  // namespace
