@@ -278,6 +278,47 @@ TEST(ChainPhysicalProjection, KeepsThePapersRunPhysicalWhereThePapersLawDoesNot)
   EXPECT_GT(sampled.min_eigenvalue, 0);
 }
 
+// The default for a chain's MRAC (issue 13: the defaults keep estimates physical), stated in the
+// effective design; the two-link arm's closed form has its own projection instead.
+TEST(ChainPhysicalProjection, IsOnByDefaultForAChainsMrac) {
+  Json j = Json::parse(read_text(source_path("data/examples/arms/ur5_mrac.json")));
+  j["robot"]["urdf"]["file"] = source_path("data/examples/arms/ur5_like.urdf");
+  ASSERT_FALSE(j["controller"]["projection"].contains("physically_consistent"));
+  const Design chain = parse_design(j.dump(), "ur5.json");
+  EXPECT_TRUE(chain.controller.mrac.projection.physically_consistent);
+  EXPECT_EQ(Json::parse(chain.effective_json).at("controller").at("projection").at("physically_consistent"), true);
+  const Design closed_form = load_design(source_path("data/paper/mrac.json"));
+  EXPECT_FALSE(closed_form.controller.mrac.projection.physically_consistent);
+}
+
+// The fixed-step RK4 projects after each step too: the paper's run on the URDF arm keeps D(q,
+// theta_hat) positive definite, and its errors agree with dopri5's to the first order of the
+// catching-up scheme (1 ms steps: the estimates move by about 1e-3 of their size per step where
+// the projection acts; 2 % of the error).
+TEST(ChainPhysicalProjection, KeepsTheEstimatePhysicalWithTheFixedStepIntegrator) {
+  Json j = Json::parse(paper_run_on_chain(true, false, 5.0));
+  const SimulationResult adaptive = simulate(parse_design(j.dump(), "paper_on_chain.json"));
+  j["scenario"]["integrator"] = {{"method", "rk4"}, {"dt", 1e-3}};
+  const Design design = parse_design(j.dump(), "paper_on_chain_rk4.json");
+  const auto model = make_robot_model(design.robot);
+  const int p = model->num_parameters();
+  const std::size_t first = log_columns(design).size() - static_cast<std::size_t>(p);
+  double lowest = std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd D(2, 2);
+  const SimulationResult fixed = simulate(design, [&](const std::vector<double>& row) {
+    const Eigen::VectorXd theta = Eigen::Map<const Eigen::VectorXd>(row.data() + first, p);
+    for (int k = 0; k < 36; ++k) {
+      model->mass_matrix(theta, Eigen::Vector2d(0, -M_PI + k * M_PI / 18), D);
+      lowest = std::min(lowest, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(D).eigenvalues()[0]);
+    }
+  });
+  ASSERT_FALSE(fixed.diverged) << fixed.divergence_reason;
+  EXPECT_GT(lowest, 0);
+  for (int i = 0; i < 2; ++i)
+    EXPECT_NEAR(fixed.joints[i].max_abs_error, adaptive.joints[i].max_abs_error, 0.02 * adaptive.joints[i].max_abs_error)
+        << "joint " << i + 1;
+}
+
 // theory.md's stiff case: the URDF arm (slender links) from 0.6 theta with a 0.5 rad step over
 // 2 s, where the law pushes hard against the physical set. With the bodies' constraints in the
 // right-hand side it took 48 626 right-hand sides against 1508 without (theory.md); projected
