@@ -899,6 +899,17 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
   } else {
     r.record("discretization", "none");
   }
+  if (auto x = r.find("computation_delay")) {
+    require(s.sampling_period > 0, x->path(),
+            "needs scenario.sampling_period (the delay is that of the torque computed at each sample)");
+    s.computation_delay = non_negative(*x);
+    require(s.computation_delay <= ScenarioSpec::kMaxDelaySamples * s.sampling_period, x->path(),
+            "must not exceed " + std::to_string(ScenarioSpec::kMaxDelaySamples) + " sampling periods (got " +
+                format_number(s.computation_delay) + " s for a period of " + format_number(s.sampling_period) +
+                " s; the delay is in seconds)");
+  } else if (s.sampling_period > 0) {
+    r.record("computation_delay", 0.0);
+  }
   s.quantization = per_joint(r, "quantization", n, 0.0);
   warn_if_beyond(s.quantization, kQuantizationWarning, r.child_path("quantization"), "rad",
                  "bits or encoder counts? (the resolution in rad, e.g. 2 pi / 2^bits)");

@@ -119,6 +119,11 @@ struct ScenarioSpec {
   // state updated once per sample), or none: the continuous controller integrated between
   // samples with its inputs held (the hybrid mode, kept for comparison).
   std::optional<Discretization> discretization;
+  // [s] With a sampling period: the torque computed from the sample at t_k is applied from
+  // t_k + computation_delay (one period: the next sample; a fraction: within the period), the
+  // previous one until then (0 before the first arrives). At most kMaxDelaySamples periods.
+  double computation_delay = 0;
+  static constexpr int kMaxDelaySamples = 100;
   Eigen::VectorXd quantization;         // encoder resolution per joint [rad], 0: none
   Eigen::VectorXd noise_std;            // position noise per joint [rad], 0: none
   unsigned long long seed = 1;

@@ -78,8 +78,13 @@ class ClosedLoop {
     if (controller_->discrete()) discrete_state_.assign(static_cast<std::size_t>(controller_->num_states()), 0.0);
     dim_ = ctrl_offset_ + (controller_->discrete() ? 0 : controller_->num_states());
     for (auto* v : {&in_.q, &in_.qdot, &in_.r, &in_.qd, &in_.qd_dot, &in_.qd_ddot, &u_, &u_applied_, &u_held_,
-                    &y_held_, &q_, &qdot_, &rhs_, &g_, &vel_})
+                    &u_computed_, &y_held_, &q_, &qdot_, &rhs_, &g_, &vel_})
       v->setZero(n_);
+    if (s_.computation_delay > 0) {  // torques computed and not yet applied: at most delay / T + 1
+      const auto capacity = static_cast<std::size_t>(std::floor(s_.computation_delay / s_.sampling_period + 1e-9)) + 2;
+      pending_u_.assign(capacity, Eigen::VectorXd::Zero(n_));
+      pending_t_.assign(capacity, 0.0);
+    }
     D_.setZero(n_, n_);
     C_.setZero(n_, n_);
     theta_plant_ = d.robot.theta;
@@ -112,6 +117,7 @@ class ClosedLoop {
       theta_plant_ = d_.robot.theta + s_.payload_delta_theta;
       payload_applied_ = true;
     }
+    if (s_.computation_delay > 0) apply_pending(t0);  // before the sample: a delay of one period
     if (s_.sampling_period > 0 && is_sample_time(t0)) sample(x, t0);
   }
 
@@ -164,6 +170,8 @@ class ClosedLoop {
   }
 
   const ControlInput& input() const { return in_; }
+  // The torque computed from the latest sample [N m] (applied from then, or after the delay).
+  const Eigen::VectorXd& computed_torque() const { return u_computed_; }
   // The controller's state: inside the integrated state x, or a discrete controller's own.
   const double* controller_state(const State& x) const {
     return controller_->discrete() ? discrete_state_.data() : x.data() + ctrl_offset_;
@@ -190,8 +198,25 @@ class ClosedLoop {
     in_.t = t;
     in_.q = y_held_;
     for (int i = 0; i < n_; ++i) in_.qdot[i] = x[static_cast<std::size_t>(n_ + i)];
-    if (controller_->discrete()) controller_->update(in_, discrete_state_.data(), u_held_);
-    else controller_->evaluate(in_, x.data() + ctrl_offset_, scratch_dx(), u_held_);
+    if (controller_->discrete()) controller_->update(in_, discrete_state_.data(), u_computed_);
+    else controller_->evaluate(in_, x.data() + ctrl_offset_, scratch_dx(), u_computed_);
+    if (s_.computation_delay > 0) {
+      const std::size_t cap = pending_u_.size(), at = (pending_head_ + pending_count_) % cap;
+      pending_u_[at] = u_computed_;
+      pending_t_[at] = t + s_.computation_delay;
+      ++pending_count_;
+    } else {
+      u_held_ = u_computed_;
+    }
+  }
+
+  // Applies, in order, every pending torque due at t (a segment boundary).
+  void apply_pending(double t) {
+    while (pending_count_ > 0 && pending_t_[pending_head_] <= t + 1e-9 * std::max(1.0, t)) {
+      u_held_ = pending_u_[pending_head_];
+      pending_head_ = (pending_head_ + 1) % pending_u_.size();
+      --pending_count_;
+    }
   }
 
   // Where the controller's state derivative goes when only its torque is wanted.
@@ -239,10 +264,14 @@ class ClosedLoop {
   std::vector<ReferenceModel> refs_;
   std::vector<int> ref_offset_;
   ControlInput in_;
-  Eigen::VectorXd u_, u_applied_, u_held_, y_held_, q_, qdot_, rhs_, g_, vel_, theta_plant_;
+  // u_held_: applied between boundaries (before saturation); u_computed_: from the latest sample.
+  Eigen::VectorXd u_, u_applied_, u_held_, u_computed_, y_held_, q_, qdot_, rhs_, g_, vel_, theta_plant_;
   Eigen::MatrixXd D_, C_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   std::vector<double> scratch_;
+  std::vector<Eigen::VectorXd> pending_u_;  // computed, due at pending_t_: a ring
+  std::vector<double> pending_t_;
+  std::size_t pending_head_ = 0, pending_count_ = 0;
   std::mt19937_64 rng_;
   double segment_mid_ = 0;
   bool payload_applied_ = false;
@@ -301,7 +330,7 @@ void integrate_fixed_projected(odeint::runge_kutta4<State>& st, ClosedLoop& loop
 
 std::vector<double> segment_boundaries(const ScenarioSpec& s) {
   std::vector<double> b{0.0, s.duration};
-  if (s.sampling_period > 0) b.reserve(static_cast<std::size_t>(s.duration / s.sampling_period) + 64);
+  if (s.sampling_period > 0) b.reserve(static_cast<std::size_t>(2 * s.duration / s.sampling_period) + 64);
   for (const auto& sig : s.reference)
     for (double t : signal_breakpoints(sig, s.duration)) b.push_back(t);
   if (s.trajectory)
@@ -309,6 +338,9 @@ std::vector<double> segment_boundaries(const ScenarioSpec& s) {
   if (s.payload_time > 0 && s.payload_time < s.duration) b.push_back(s.payload_time);
   if (s.sampling_period > 0)
     for (long k = 1; k * s.sampling_period < s.duration; ++k) b.push_back(static_cast<double>(k) * s.sampling_period);
+  if (s.computation_delay > 0)  // where each computed torque starts to act
+    for (long k = 0; static_cast<double>(k) * s.sampling_period + s.computation_delay < s.duration; ++k)
+      b.push_back(static_cast<double>(k) * s.sampling_period + s.computation_delay);
   std::sort(b.begin(), b.end());
   // Merge boundaries closer than a nanosecond-scale tolerance (e.g. a step on a sample time).
   std::vector<double> out;
@@ -379,6 +411,8 @@ std::vector<std::string> log_columns(const Design& d) {
   if (d.scenario.log_noise_q > 0 || d.scenario.log_noise_u > 0)
     for (const char* name : {"q_meas", "u_meas"})
       for (int i = 1; i <= n; ++i) c.push_back(name + std::to_string(i));
+  if (d.scenario.computation_delay > 0)  // u is the applied torque; this the latest computed
+    for (int i = 1; i <= n; ++i) c.push_back("u_computed" + std::to_string(i));
   return c;
 }
 
@@ -512,6 +546,8 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
       for (int i = 0; i < n; ++i) row[c++] = xs[static_cast<std::size_t>(i)] + (s.log_noise_q > 0 ? q_noise(log_rng) : 0.0);
       for (int i = 0; i < n; ++i) row[c++] = u[i] + (s.log_noise_u > 0 ? u_noise(log_rng) : 0.0);
     }
+    if (s.computation_delay > 0)
+      for (int i = 0; i < n; ++i) row[c++] = loop.computed_torque()[i];
     metrics.add(t, e, u);
     if (sink) sink(row);
     result.end_time = t;

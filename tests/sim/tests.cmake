@@ -11,6 +11,7 @@ target_sources(mrac_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/feasibility_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/guardrails_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/discrete_controller_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sim/computation_delay_test.cpp
 )
 # The embeddable runtime and mrac export (issue 11).
 target_sources(mrac_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime/runtime_test.cpp)
