@@ -61,6 +61,7 @@ add_library(mrac_toolkit
   src/robot/robot_model_factory.cpp
   src/control/mrac_controller.cpp
   src/control/baseline_controllers.cpp
+  src/control/discrete_hajjir_schwartz.cpp
   src/sim/reference_signal.cpp
   src/sim/simulator.cpp
   src/sim/simulation_outputs.cpp

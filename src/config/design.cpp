@@ -892,8 +892,6 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
             "controller integrated between samples)");
     if (m != "none") {
       require(s.sampling_period > 0, dz->path(), "needs scenario.sampling_period (the discrete controller's period)");
-      require(!controller || controller->type != "hajjir_schwartz", dz->path(),
-              "is available for the MRAC and computed torque; the Hajjir-Schwartz baseline runs as \"none\"");
       s.discretization = m == "zoh" ? Discretization::zoh : Discretization::tustin;
     }
   } else {

@@ -4,12 +4,14 @@
 #include <stdexcept>
 
 #include "common/error.h"
+#include "control/discrete_hajjir_schwartz.h"
 #include "control/discrete_mrac.h"
 #include "control/mrac_controller.h"
 #include "control/physical_projection.h"
 #include "control/projection.h"
 #include "robot/chain_model.h"
 #include "synth/design_synthesis.h"
+#include "synth/mrac_synthesis.h"
 
 namespace mrac {
 
@@ -124,6 +126,15 @@ std::unique_ptr<Controller> make_controller(const Design& design, const RobotMod
                                                       *design.scenario.discretization, &physical);
     return std::make_unique<MracController>(model, c.mrac, synthesize_design(design), theta0,
                                             design.scenario.torque_limit, &physical);
+  }
+  if (c.type == "hajjir_schwartz" && design.scenario.discretization) {
+    std::vector<TransferFunction> W_m;
+    for (std::size_t i = 0; i < design.reference_models.size(); ++i)
+      W_m.push_back(normalize_reference_model(design.reference_models[i],
+                                              design.source + ": " + design.reference_model_paths.at(i)));
+    return std::make_unique<DiscreteHajjirSchwartzController>(model, c.hajjir_schwartz, theta0, W_m,
+                                                              design.scenario.sampling_period,
+                                                              *design.scenario.discretization);
   }
   if (c.type == "hajjir_schwartz") return std::make_unique<HajjirSchwartzController>(model, c.hajjir_schwartz, theta0);
   return std::make_unique<ComputedTorqueController>(model, c.computed_torque, design.robot.theta);

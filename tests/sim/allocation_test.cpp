@@ -119,6 +119,21 @@ TEST(SimAllocation, PhysicalProjectionDoesNotAllocatePerStep) {
   }
 }
 
+TEST(SimAllocation, DiscreteBaselineDoesNotAllocatePerSample) {
+  // The Hajjir-Schwartz baseline as a discrete-time program (ZOH, 1 kHz): 2000 against 4000 samples.
+  auto count = [&](double duration) {
+    Design d = load_design(testing::source_path("data/paper/hajjir_schwartz.json"));
+    d.scenario.duration = duration;
+    d.scenario.output_interval = 0.01;
+    d.scenario.sampling_period = 1e-3;
+    d.scenario.discretization = Discretization::zoh;
+    const long before = g_allocations.load();
+    simulate(d);
+    return g_allocations.load() - before;
+  };
+  EXPECT_EQ(count(4.0), count(2.0));
+}
+
 TEST(SimAllocation, DiscreteControllerDoesNotAllocatePerSample) {
   // The discrete-time MRAC (update once per sample, with the saturation remedy that solves with
   // D_hat) on issue 13's case: 2000 against 4000 samples.

@@ -45,8 +45,9 @@ TEST(Discretization, TustinOfAFirstOrderLagIsTheBilinearMap) {
 
 // The paper's run sampled at T with the discrete controller, against the continuous
 // controller: the largest difference of q over the run (output grid 10 ms).
-double distance_to_continuous(double T, const std::string& method, std::vector<std::vector<double>>& continuous) {
-  Json j = Json::parse(read_text(source_path("data/paper/mrac.json")));
+double distance_to_continuous(double T, const std::string& method, std::vector<std::vector<double>>& continuous,
+                              const std::string& design = "data/paper/mrac.json") {
+  Json j = Json::parse(read_text(source_path(design)));
   j["scenario"]["output_interval"] = 0.01;
   if (continuous.empty()) {
     simulate(parse_design(j.dump(), "continuous.json"), [&](const std::vector<double>& row) { continuous.push_back(row); });
@@ -119,6 +120,57 @@ TEST(DiscreteMrac, EstimatesStayInsideTheProjectionAtEverySample) {
   });
   EXPECT_GT(at_edge, 0) << "the bounds must bind for this test to mean anything";
   EXPECT_GE(worst_det, pr.inertia_det_min);
+}
+
+// The baseline of Hajjir and Schwartz as a discrete-time program (its observer, filter eta and
+// reference model held-input discretized, one Euler step of the identifier): first order too.
+TEST(DiscreteHajjirSchwartz, ConvergesToTheContinuousBaselineAtFirstOrder) {
+  for (const char* method : {"zoh", "tustin"}) {
+    std::vector<std::vector<double>> continuous;
+    const double periods[] = {4e-3, 2e-3, 1e-3, 5e-4};
+    double previous = 0;
+    for (double T : periods) {
+      const double d = distance_to_continuous(T, method, continuous, "data/paper/hajjir_schwartz.json");
+      std::printf("hajjir_schwartz %s T = %.1e s: max |q - q_continuous| = %.3e rad", method, T, d);
+      if (previous > 0) {
+        const double order = std::log2(previous / d);
+        std::printf(", order %.2f", order);
+        EXPECT_GT(order, 0.8) << method << " T = " << T;
+        EXPECT_LT(order, 1.3) << method << " T = " << T;
+      }
+      std::printf("\n");
+      previous = d;
+    }
+  }
+}
+
+// The identifier's bounds bind (a large c1, narrow bounds): every logged sample of the adapted
+// parameters lies in [a - delta, b + delta] exactly, the others stay at theta_hat0.
+TEST(DiscreteHajjirSchwartz, EstimatesStayInsideTheProjectionAtEverySample) {
+  Json j = Json::parse(read_text(source_path("data/paper/hajjir_schwartz.json")));
+  j["controller"]["c1"] = 50;
+  j["controller"]["projection"] = {{"bounds_scale", {0.8, 1.2}}, {"delta", 0.05}};
+  j["scenario"]["sampling_period"] = 2e-3;
+  j["scenario"]["output_interval"] = 2e-3;
+  j["scenario"]["discretization"] = "zoh";
+  const Design d = parse_design(j.dump(), "narrow_hs.json");
+  const ProjectionSpec& pr = d.controller.hajjir_schwartz.projection;
+  const std::size_t first = log_columns(d).size() - 5;
+  int at_edge = 0;
+  const SimulationResult r = simulate(d, [&](const std::vector<double>& row) {
+    for (int i = 0; i < 5; ++i) {
+      const double th = row[first + static_cast<std::size_t>(i)];
+      if (i < 2) {
+        EXPECT_EQ(th, d.scenario.theta_hat0[i]) << "theta" << i + 1 << " is not adapted";
+        continue;
+      }
+      EXPECT_GE(th, pr.lower[i] - pr.delta[i]);
+      EXPECT_LE(th, pr.upper[i] + pr.delta[i]);
+      at_edge += th == pr.lower[i] - pr.delta[i] || th == pr.upper[i] + pr.delta[i];
+    }
+  });
+  EXPECT_FALSE(r.diverged) << r.divergence_reason;
+  EXPECT_GT(at_edge, 0) << "the bounds must bind for this test to mean anything";
 }
 
 }  // namespace
