@@ -35,22 +35,6 @@ target_link_libraries(mrac_runtime PUBLIC Eigen3::Eigen)
 target_compile_options(mrac_runtime PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 set_target_properties(mrac_runtime PROPERTIES EXPORT_NAME runtime)
 
-# cmake --install: the runtime, the headers it needs, and a package config, so that another
-# project can find_package(mrac) and link mrac::runtime (tests/consumer).
-include(CMakePackageConfigHelpers)
-install(TARGETS mrac_runtime EXPORT mracTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-foreach(h runtime/runtime.h config/design.h synth/mrac_synthesis.h common/transfer_function.h
-          control/discretization.h robot/robot_spec.h robot/robot_model.h common/smooth_sign.h)
-  get_filename_component(dir ${h} DIRECTORY)
-  install(FILES src/${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mrac/${dir})
-endforeach()
-install(EXPORT mracTargets NAMESPACE mrac:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mrac)
-configure_package_config_file(cmake/mracConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/mracConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mrac)
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mracConfigVersion.cmake COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mracConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/mracConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mrac)
-
 add_library(mrac_toolkit
   src/common/error.cpp
   src/config/json_reader.cpp
@@ -80,12 +64,12 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/src/identify/sources.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/src/tune/sources.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/src/robot/sources.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/src/excite/sources.cmake)
-target_include_directories(mrac_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(mrac_toolkit PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mrac>)
+set_target_properties(mrac_toolkit PROPERTIES EXPORT_NAME toolkit)
 target_link_libraries(mrac_toolkit PUBLIC mrac::runtime Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json Boost::headers)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
 target_compile_options(mrac_toolkit PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
-target_compile_definitions(mrac_toolkit PUBLIC MRAC_VERSION="${PROJECT_VERSION}"
-  MRAC_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # The runtime's example program: a control loop that links mrac::runtime only.
 add_executable(runtime_loop examples/runtime_loop.cpp)
@@ -94,6 +78,29 @@ target_link_libraries(runtime_loop PRIVATE mrac::runtime)
 add_executable(mrac apps/mrac.cpp)
 target_link_libraries(mrac PRIVATE mrac::toolkit CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(mrac PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_definitions(mrac PRIVATE MRAC_VERSION="${PROJECT_VERSION}" MRAC_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# cmake --install: both libraries, their headers and a package config, so that another project
+# can find_package(mrac) and link mrac::runtime (Eigen only), or, with COMPONENTS toolkit,
+# mrac::toolkit (its static library's private dependencies are found again by the config:
+# Ceres, NLopt, urdfdom, tinyxml2, nlohmann-json, Boost). Tested by tests/consumer.
+include(CMakePackageConfigHelpers)
+install(TARGETS mrac_runtime EXPORT mracRuntimeTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS mrac_toolkit EXPORT mracToolkitTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# Every header but the JSON reader's (it includes nlohmann/json; the installed headers need Eigen only).
+file(GLOB_RECURSE MRAC_HEADERS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/src CONFIGURE_DEPENDS src/*.h)
+list(REMOVE_ITEM MRAC_HEADERS config/json_reader.h config/chain_section.h)
+foreach(h ${MRAC_HEADERS})
+  get_filename_component(dir ${h} DIRECTORY)
+  install(FILES src/${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mrac/${dir})
+endforeach()
+install(EXPORT mracRuntimeTargets NAMESPACE mrac:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mrac)
+install(EXPORT mracToolkitTargets NAMESPACE mrac:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mrac)
+configure_package_config_file(cmake/mracConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/mracConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mrac)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mracConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mracConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/mracConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mrac)
 
 if(MRAC_BUILD_TESTS)
   enable_testing()

@@ -28,8 +28,8 @@ target_compile_definitions(mrac_tests PRIVATE
 add_dependencies(mrac_tests mrac runtime_loop)
 gtest_discover_tests(mrac_tests DISCOVERY_TIMEOUT 60)
 # The installed package: cmake --install into a scratch prefix, a consumer project built against
-# it with find_package(mrac), linking mrac::runtime only (issue 11).
-add_test(NAME InstalledPackage.ConsumerFindsAndLinksTheRuntime
+# it with find_package(mrac), linking mrac::runtime only, and one linking mrac::toolkit (issue 11).
+add_test(NAME InstalledPackage.ConsumersFindAndLinkTheRuntimeAndTheToolkit
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${CMAKE_BINARY_DIR} $<TARGET_FILE:mrac>
                  "-DCMAKE_CXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
                  "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}")

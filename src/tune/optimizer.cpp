@@ -38,6 +38,7 @@ std::string termination_name(nlopt::result r) {
 }
 
 struct Run {
+  Run(const OptimizationProblem& p, const ProgressFn& f) : problem(p), progress(f) {}
   const OptimizationProblem& problem;
   const ProgressFn& progress;
   OptimizationResult result;
@@ -152,7 +153,8 @@ void run_stage(Run& run, const std::string& stage, const StageSpec& spec, std::v
 
 OptimizationResult optimize(const OptimizationProblem& problem, const StageSpec& global, const StageSpec& local,
                             unsigned seed, const ProgressFn& progress) {
-  Run run{problem, progress, {}, "start", nullptr, nullptr};
+  Run run(problem, progress);
+  run.stage = "start";
   run.guarded([&] { run.evaluate(problem.start); });
   if (run.error) std::rethrow_exception(run.error);
   run.result.start_cost = run.last_cost;

@@ -16,3 +16,12 @@ sed 's/"duration": 10,/"duration": 10, "sampling_period": 0.001,/' "$here/../../
 grep -q '"sampling_period": 0.001' "$work/design.json"
 "$mrac" export "$work/design.json" --out "$work/export" 2>/dev/null
 "$work/consumer/consumer" "$work/export/runtime.txt"
+# The toolkit: a project linking mrac::toolkit simulates the same design and prints the errors
+# `mrac simulate` prints.
+cmake -S "$here/toolkit" -B "$work/toolkit" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+cmake --build "$work/toolkit" >/dev/null
+"$work/toolkit/toolkit_consumer" "$work/design.json" 2>/dev/null > "$work/consumer.txt"
+"$mrac" simulate "$work/design.json" --out "$work/sim" 2>&1 | grep 'max |e|' | sed 's/, rms.*//' > "$work/mrac.txt"
+test -s "$work/consumer.txt"
+diff "$work/consumer.txt" "$work/mrac.txt"
+echo "toolkit consumer: $(tr '\n' ' ' < "$work/consumer.txt")"
