@@ -68,27 +68,32 @@ double distance_to_continuous(double T, const std::string& method, std::vector<s
 
 constexpr double kErrorConstant = 15;  // [rad/s]: distance / T at the finest period, measured 11.3
 
-TEST(DiscreteMrac, ConvergesToTheContinuousControllerAtFirstOrder) {
-  // Inputs held over a period and one Euler step of the adaptation per sample: an O(T) method.
-  // Each halving of T must roughly halve the distance: the measured order within [0.8, 1.3].
-  for (const char* method : {"zoh", "tustin"}) {
-    std::vector<std::vector<double>> continuous;
-    const double periods[] = {4e-3, 2e-3, 1e-3, 5e-4};
-    double previous = 0;
-    for (double T : periods) {
-      const double d = distance_to_continuous(T, method, continuous);
-      std::printf("%s T = %.1e s: max |q - q_continuous| = %.3e rad", method, T, d);
-      if (previous > 0) {
-        const double order = std::log2(previous / d);
-        std::printf(", order %.2f", order);
-        EXPECT_GT(order, 0.8) << method << " T = " << T;
-        EXPECT_LT(order, 1.3) << method << " T = " << T;
-      }
-      std::printf("\n");
-      previous = d;
+// Inputs held over a period and one Euler step of the adaptation per sample: an O(T) method.
+// Each halving of T must roughly halve the distance: the measured order within [0.8, 1.3].
+// Returns the distance at the finest period.
+double expect_first_order(const std::string& design, const char* method, const std::string& label) {
+  std::vector<std::vector<double>> continuous;
+  const double periods[] = {4e-3, 2e-3, 1e-3, 5e-4};
+  double previous = 0;
+  for (double T : periods) {
+    const double d = distance_to_continuous(T, method, continuous, design);
+    std::printf("%s%s T = %.1e s: max |q - q_continuous| = %.3e rad", label.c_str(), method, T, d);
+    if (previous > 0) {
+      const double order = std::log2(previous / d);
+      std::printf(", order %.2f", order);
+      EXPECT_GT(order, 0.8) << label << method << " T = " << T;
+      EXPECT_LT(order, 1.3) << label << method << " T = " << T;
     }
+    std::printf("\n");
+    previous = d;
+  }
+  return previous / periods[3];
+}
+
+TEST(DiscreteMrac, ConvergesToTheContinuousControllerAtFirstOrder) {
+  for (const char* method : {"zoh", "tustin"}) {
     // The error constant: max |q - q_continuous| / T measured 11-13 rad/s (ZOH) and 11 (Tustin).
-    EXPECT_LT(previous / periods[3], kErrorConstant) << method;
+    EXPECT_LT(expect_first_order("data/paper/mrac.json", method, ""), kErrorConstant) << method;
   }
 }
 
@@ -125,23 +130,9 @@ TEST(DiscreteMrac, EstimatesStayInsideTheProjectionAtEverySample) {
 // The baseline of Hajjir and Schwartz as a discrete-time program (its observer, filter eta and
 // reference model held-input discretized, one Euler step of the identifier): first order too.
 TEST(DiscreteHajjirSchwartz, ConvergesToTheContinuousBaselineAtFirstOrder) {
-  for (const char* method : {"zoh", "tustin"}) {
-    std::vector<std::vector<double>> continuous;
-    const double periods[] = {4e-3, 2e-3, 1e-3, 5e-4};
-    double previous = 0;
-    for (double T : periods) {
-      const double d = distance_to_continuous(T, method, continuous, "data/paper/hajjir_schwartz.json");
-      std::printf("hajjir_schwartz %s T = %.1e s: max |q - q_continuous| = %.3e rad", method, T, d);
-      if (previous > 0) {
-        const double order = std::log2(previous / d);
-        std::printf(", order %.2f", order);
-        EXPECT_GT(order, 0.8) << method << " T = " << T;
-        EXPECT_LT(order, 1.3) << method << " T = " << T;
-      }
-      std::printf("\n");
-      previous = d;
-    }
-  }
+  // max |q - q_continuous| / T measured 0.47-0.48 rad/s at 0.5 ms.
+  for (const char* method : {"zoh", "tustin"})
+    EXPECT_LT(expect_first_order("data/paper/hajjir_schwartz.json", method, "hajjir_schwartz "), 1.0) << method;
 }
 
 // The identifier's bounds bind (a large c1, narrow bounds): every logged sample of the adapted
