@@ -18,7 +18,7 @@ find_package(Boost 1.74 REQUIRED)           # Boost.Odeint is header-only
 find_package(CLI11 REQUIRED)
 
 # The embeddable runtime: the discrete-time MRAC a robot's control loop runs, with the robot
-# models it needs; Eigen only (docs/runtime.md).
+# models it needs (the two-link arm, serial chains); Eigen only (docs/runtime.md).
 add_library(mrac_runtime
   src/runtime/runtime.cpp
   src/control/discrete_mrac.cpp
@@ -26,7 +26,11 @@ add_library(mrac_runtime
   src/control/physical_projection.cpp
   src/robot/two_link_planar.cpp
   src/robot/pseudo_inertia.cpp
+  src/robot/serial_chain.cpp
+  src/robot/chain_description.cpp
+  src/robot/chain_model.cpp
   src/common/transfer_function.cpp
+  src/common/error.cpp
 )
 add_library(mrac::runtime ALIAS mrac_runtime)
 target_include_directories(mrac_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
@@ -36,7 +40,6 @@ target_compile_options(mrac_runtime PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COM
 set_target_properties(mrac_runtime PROPERTIES EXPORT_NAME runtime)
 
 add_library(mrac_toolkit
-  src/common/error.cpp
   src/config/json_reader.cpp
   src/config/design.cpp
   src/config/chain_section.cpp

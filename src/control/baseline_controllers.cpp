@@ -90,25 +90,6 @@ void ComputedTorqueController::evaluate(const ControlInput& in, const double*, d
   u.noalias() = Y_ * theta_;
 }
 
-PhysicalEstimate physical_estimate(const RobotModel& model, const MracSpec& spec, const Eigen::VectorXd& theta_hat0,
-                                   const Eigen::VectorXd& pi_hat0) {
-  const auto* chain = dynamic_cast<const ChainRobotModel*>(&model);
-  if (!chain) throw std::logic_error("physically consistent estimates need a serial chain");
-  const Eigen::VectorXd nominal = chain->chain().standard_parameters();
-  const double margin = spec.projection.consistency_margin;
-  PhysicalEstimate e;
-  if (pi_hat0.size() > 0) {
-    e.pi_hat0 = pi_hat0;
-  } else {
-    PhysicalLift lift = lift_to_physical(chain->base().K, nominal, theta_hat0, margin);
-    if (lift.body >= 0 || lift.armature >= 0) throw std::logic_error("theta_hat0 has no physically consistent lift");
-    e.pi_hat0 = std::move(lift.pi);
-  }
-  e.projection = std::make_shared<const ChainPhysicalProjection>(chain->base().K, nominal, e.pi_hat0, spec.gamma,
-                                                                 spec.projection, margin);
-  return e;
-}
-
 std::unique_ptr<Controller> make_controller(const Design& design, const RobotModel& model) {
   const std::string where = design.source + ": controller";
   if (!design.has_controller) fail(where, "is required for simulation but missing");

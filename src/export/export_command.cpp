@@ -4,7 +4,11 @@
 #include <iostream>
 
 #include "common/error.h"
+#include "control/controller.h"
+#include "control/physical_projection.h"
 #include "io/output_dir.h"
+#include "robot/robot_model.h"
+#include "robot/serial_chain.h"
 #include "synth/design_synthesis.h"
 
 namespace mrac {
@@ -14,17 +18,28 @@ RuntimeParameters runtime_parameters(const Design& design) {
   if (!design.has_controller || design.controller.type != "mrac")
     fail(src + ": controller.type", "mrac export writes the MRAC's runtime (got \"" +
                                         (design.has_controller ? design.controller.type : std::string()) + "\")");
-  if (design.robot.model != "two_link_planar")
-    fail(src + ": robot", "the runtime has the two-link arm's model only; a serial chain cannot be exported yet");
+  if (design.robot.model != "two_link_planar" && !design.robot.chain)
+    fail(src + ": robot", "the runtime has the two-link arm's closed form and serial chains (URDF, DH)");
   if (!design.has_scenario || !(design.scenario.sampling_period > 0))
     fail(src + ": scenario.sampling_period", "is required: the runtime runs once per sample period [s]");
   const MracSpec& m = design.controller.mrac;
   if (m.L1.size() != design.robot.joints)
     fail(src + ": controller.observer", "is required: the runtime runs the observer");
   RuntimeParameters p;
-  p.robot = design.robot.model;
-  p.gravity = design.robot.gravity;
-  p.q1_offset = design.robot.q1_offset;
+  if (design.robot.chain) {
+    p.robot = "serial_chain";
+    p.chain = design.robot.chain->description();
+    p.base_independent = design.robot.chain_base->independent;
+    p.base_K = design.robot.chain_base->K;
+    if (m.projection.physically_consistent)
+      p.pi_hat0 = physical_estimate(*make_robot_model(design.robot), m, design.scenario.theta_hat0,
+                                    design.scenario.pi_hat0)
+                      .pi_hat0;
+  } else {
+    p.robot = design.robot.model;
+    p.gravity = design.robot.gravity;
+    p.q1_offset = design.robot.q1_offset;
+  }
   p.sample_period = design.scenario.sampling_period;
   p.method = design.scenario.discretization.value_or(Discretization::zoh);
   p.mrac = m;

@@ -1,6 +1,6 @@
 # Serial chains: dynamics, base parameters and the loaders of robot descriptions.
-foreach(f serial_chain.cpp chain_description.cpp base_parameters.cpp dh_table.cpp urdf_loader.cpp
-          chain_model.cpp inertia_check.cpp)
+# (serial_chain, chain_description and chain_model are the runtime's: CMakeLists.txt.)
+foreach(f base_parameters.cpp dh_table.cpp urdf_loader.cpp inertia_check.cpp)
   if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/${f})
     target_sources(mrac_toolkit PRIVATE ${CMAKE_CURRENT_LIST_DIR}/${f})
   endif()

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "config/design.h"        // the MracSpec and ProjectionSpec structs (header only)
+#include "robot/chain_description.h"
 #include "synth/mrac_synthesis.h" // the JointGains struct (header only)
 
 namespace mrac {
@@ -22,9 +23,17 @@ class DiscreteMracController;
 
 // Everything the controller needs, as numbers.
 struct RuntimeParameters {
-  std::string robot = "two_link_planar";  // the robot model (the runtime's own closed form)
-  double gravity = 9.81;                  // [m/s^2]
-  double q1_offset = 0;                   // [rad]
+  std::string robot = "two_link_planar";  // "two_link_planar" (the closed form) or "serial_chain"
+  double gravity = 9.81;                  // [m/s^2] two-link arm
+  double q1_offset = 0;                   // [rad] two-link arm
+  // serial_chain: the chain (joint geometry, bodies, armatures; gravity in the base frame, SI
+  // units: robot/chain_description.h), its base parameters theta = K pi (K: p x 11 n) with the
+  // regressor's lead columns (base_independent, p), and for a physically consistent estimate
+  // (mrac.projection.physically_consistent) the initial standard parameters pi_hat0 (11 n).
+  ChainDescription chain;
+  std::vector<int> base_independent;
+  Eigen::MatrixXd base_K;
+  Eigen::VectorXd pi_hat0;
   double sample_period = 1e-3;            // [s]
   Discretization method = Discretization::zoh;
   MracSpec mrac;                          // observer, gamma, projection, friction compensation, remedy
@@ -58,7 +67,7 @@ class MracRuntime {
   int state_size() const { return static_cast<int>(state_.size()); }
   void save_state(double* out) const noexcept;
   void restore_state(const double* in) noexcept;
-  const double* theta_hat() const noexcept;  // num_parameters() values
+  const double* theta_hat() const noexcept;  // num_parameters() values (K pi_hat for a physical chain)
 
  private:
   RuntimeParameters parameters_;
@@ -67,6 +76,7 @@ class MracRuntime {
   int n_ = 0, p_ = 0;
   std::vector<double> state_, initial_;
   Eigen::VectorXd u_;
+  mutable Eigen::VectorXd theta_;  // theta_hat()'s buffer
   struct Input;
   std::unique_ptr<Input> in_;
 };

@@ -41,19 +41,18 @@ MracRuntime exported_runtime(const Design& d, const std::string& name) {
   return MracRuntime(read_runtime_parameters(dir + "/runtime.txt"));
 }
 
-void expect_same_torques(const std::string& file, const std::string& method) {
-  const Design d = sampled(file, method);
+void expect_same_torques(const Design& d, const std::string& file, const std::string& method) {
   std::vector<std::vector<double>> rows;
   const SimulationResult r = simulate(d, [&](const std::vector<double>& row) { rows.push_back(row); });
   ASSERT_FALSE(r.diverged);
   MracRuntime runtime = exported_runtime(d, "runtime_" + method);
   const int n = runtime.dof();
-  ASSERT_EQ(rows.size(), 10001u);
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(std::lround(d.scenario.duration / 1e-3)) + 1);
   double worst = 0;
+  std::vector<double> u(static_cast<std::size_t>(n));
   // Row k is t_k = k ms, after that sample's update: columns t, r, q, qdot, q_ref, e, u, ...
   for (std::size_t k = 0; k + 1 < rows.size(); ++k) {
-    double u[2];
-    runtime.step(&rows[k][1 + static_cast<std::size_t>(n)], &rows[k][1], u);
+    runtime.step(&rows[k][1 + static_cast<std::size_t>(n)], &rows[k][1], u.data());
     for (int i = 0; i < n; ++i) {
       const double logged = rows[k][1 + 5 * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
       const double limit = d.scenario.torque_limit[i];
@@ -61,10 +60,15 @@ void expect_same_torques(const std::string& file, const std::string& method) {
       worst = std::max(worst, std::abs(applied - logged));
     }
   }
-  std::printf("%s, %s: worst |u_runtime - u_simulate| over 10000 samples = %.3g N m\n", file.c_str(), method.c_str(), worst);
+  std::printf("%s, %s: worst |u_runtime - u_simulate| over %zu samples = %.3g N m\n", file.c_str(), method.c_str(),
+              rows.size() - 1, worst);
   EXPECT_LE(worst, kSameTorque);
   EXPECT_TRUE(matrices_near(Eigen::Map<const Eigen::VectorXd>(runtime.theta_hat(), runtime.num_parameters()),
                             r.final_theta_hat, kSameTorque));
+}
+
+void expect_same_torques(const std::string& file, const std::string& method) {
+  expect_same_torques(sampled(file, method), file, method);
 }
 
 TEST(Runtime, GivesTheTorquesOfSimulateOnThePaperRun) { expect_same_torques("data/paper/mrac.json", "zoh"); }
@@ -73,15 +77,41 @@ TEST(Runtime, GivesTheTorquesOfSimulateUnderSaturationWithTheRemedy) {
   expect_same_torques("data/examples/saturation/arm_4kg_step_applied.json", "tustin");
 }
 
-TEST(Runtime, TheFileRoundTripsExactly) {
-  const RuntimeParameters p = runtime_parameters(sampled("data/examples/saturation/arm_4kg_step_applied.json", "zoh"));
+// A serial chain: the 6-joint UR5-like arm with its physically consistent estimate (the default),
+// 2 s at 1 kHz; and the paper's run on the paper's arm as a URDF chain, where the projection acts.
+Design sampled_chain(Json j, double duration) {
+  j["scenario"]["duration"] = duration;
+  j["scenario"]["sampling_period"] = 1e-3;
+  j["scenario"]["output_interval"] = 1e-3;
+  j["scenario"]["discretization"] = "zoh";
+  return parse_design(j.dump(), "chain.json");
+}
+
+TEST(Runtime, GivesTheTorquesOfSimulateOnSerialChains) {
+  Json ur5 = Json::parse(read_text(source_path("data/examples/arms/ur5_mrac.json")));
+  ur5["robot"]["urdf"]["file"] = source_path("data/examples/arms/ur5_like.urdf");
+  const Design d = sampled_chain(ur5, 2.0);
+  ASSERT_TRUE(d.controller.mrac.projection.physically_consistent);
+  expect_same_torques(d, "ur5_mrac.json", "zoh");
+  expect_same_torques(sampled_chain(Json::parse(paper_run_on_chain(true, false, 10.0)), 10.0), "paper_on_chain", "zoh");
+}
+
+void expect_round_trip(const Design& d, const std::string& name) {
+  const RuntimeParameters p = runtime_parameters(d);
   std::ostringstream first;
   write_runtime_parameters(p, first);
-  const std::string dir = temp_dir("runtime_roundtrip");
+  const std::string dir = temp_dir(name);
   write_text(dir + "/runtime.txt", first.str());
   std::ostringstream second;
   write_runtime_parameters(read_runtime_parameters(dir + "/runtime.txt"), second);
   EXPECT_EQ(first.str(), second.str());
+}
+
+TEST(Runtime, TheFileRoundTripsExactly) {
+  expect_round_trip(sampled("data/examples/saturation/arm_4kg_step_applied.json", "zoh"), "runtime_roundtrip");
+  Json iiwa = Json::parse(read_text(source_path("data/examples/arms/iiwa7_mrac.json")));
+  iiwa["robot"]["urdf"]["file"] = source_path("data/examples/arms/iiwa7_like.urdf");
+  expect_round_trip(sampled_chain(iiwa, 1.0), "runtime_roundtrip_chain");
 }
 
 TEST(Runtime, ResetAndRestoreGiveABumplessRestart) {
