@@ -300,9 +300,7 @@ struct MracRuntime::Input {
   ControlInput in;
 };
 
-namespace {
-
-std::unique_ptr<RobotModel> runtime_model(const RuntimeParameters& p) {
+std::unique_ptr<RobotModel> make_runtime_model(const RuntimeParameters& p) {
   if (p.robot != "serial_chain") return std::make_unique<TwoLinkPlanar>(p.gravity, p.q1_offset);
   auto base = std::make_shared<BaseParameters>();
   base->rank = static_cast<int>(p.base_independent.size());
@@ -311,10 +309,8 @@ std::unique_ptr<RobotModel> runtime_model(const RuntimeParameters& p) {
   return std::make_unique<ChainRobotModel>(std::make_shared<const SerialChain>(p.chain), std::move(base));
 }
 
-}  // namespace
-
 MracRuntime::MracRuntime(const RuntimeParameters& parameters)
-    : parameters_(parameters), model_(runtime_model(parameters)), n_(model_->dof()), p_(model_->num_parameters()),
+    : parameters_(parameters), model_(make_runtime_model(parameters)), n_(model_->dof()), p_(model_->num_parameters()),
       in_(std::make_unique<Input>()) {
   PhysicalEstimate physical;
   if (parameters_.mrac.projection.physically_consistent)

@@ -50,6 +50,10 @@ struct RuntimeParameters {
 void write_runtime_parameters(const RuntimeParameters& p, std::ostream& out);
 RuntimeParameters read_runtime_parameters(const std::string& path);
 
+// The robot model the parameters describe (the two-link closed form, or the chain with its base
+// parameters), as the runtime builds it: for programs that simulate the plant (examples/).
+std::unique_ptr<RobotModel> make_runtime_model(const RuntimeParameters& p);
+
 class MracRuntime {
  public:
   explicit MracRuntime(const RuntimeParameters& parameters);  // may allocate and throw

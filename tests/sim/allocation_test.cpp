@@ -3,8 +3,6 @@
 // new for this test binary; it only counts.)
 #include <gtest/gtest.h>
 
-#include <nlohmann/json.hpp>
-
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -27,8 +25,6 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace mrac {
 namespace {
-
-using Json = nlohmann::json;
 
 long allocations_for(double duration, const std::string& file) {
   Design d = load_design(testing::source_path("data/paper/" + file));
@@ -188,11 +184,10 @@ TEST(RuntimeAllocation, AChainsStepAllocatesNothingWhileItsEstimateIsProjected) 
   // The paper's run on the paper's arm as a URDF chain, discrete at 1 kHz, where the physically
   // consistent projection acts (tests/control/physical_projection_test.cpp): the runtime driven
   // by that run's measurements, counted from the first step to the last.
-  Json j = Json::parse(testing::paper_run_on_chain(true, false, 4.0));
-  j["scenario"]["sampling_period"] = 1e-3;
-  j["scenario"]["output_interval"] = 1e-3;
-  j["scenario"]["discretization"] = "zoh";
-  const Design d = parse_design(j.dump(), "paper_on_chain.json");
+  Design d = parse_design(testing::paper_run_on_chain(true, false, 4.0), "paper_on_chain.json");
+  d.scenario.sampling_period = 1e-3;
+  d.scenario.output_interval = 1e-3;
+  d.scenario.discretization = Discretization::zoh;
   std::vector<std::vector<double>> rows;
   simulate(d, [&](const std::vector<double>& row) { rows.push_back(row); });
   MracRuntime runtime(runtime_parameters(d));
