@@ -1,8 +1,8 @@
 // A control loop with the embeddable runtime (docs/runtime.md): reads the runtime.txt that
 // `mrac export` wrote, and runs the controller once per sample against a simulated arm (the
-// runtime's own model, the two-link arm or the chain, with the design's robot.theta, integrated
-// by RK4 between samples with the torque held; runtime.txt has no plant friction, so this plant
-// has none). Links mrac::runtime only (Eigen).
+// runtime's own model, the two-link arm or the chain, with the design's robot.theta and joint
+// friction, integrated by RK4 between samples with the torque held). Links mrac::runtime only
+// (Eigen).
 //   runtime_loop runtime.txt [duration_s] [r]   (r: the reference of every joint [rad], 1)
 #include <algorithm>
 #include <cmath>
@@ -13,6 +13,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "common/smooth_sign.h"
 #include "robot/robot_model.h"
 #include "runtime/runtime.h"
 
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
       for (int i = 0; i < n; ++i) {
         const double limit = p.torque_limit[i];
         tau[i] = limit > 0 ? std::clamp(u[static_cast<std::size_t>(i)], -limit, limit) : u[static_cast<std::size_t>(i)];
+        if (p.plant_viscous.size() == n)  // the plant's friction, as mrac simulate's
+          tau[i] -= p.plant_viscous[i] * qd[i] + p.plant_coulomb[i] * mrac::smooth_sign(qd[i], p.plant_coulomb_velocity, true);
       }
       dx.head(n) = qd;
       dx.tail(n) = D.llt().solve(tau - C * qd - g);

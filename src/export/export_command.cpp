@@ -47,6 +47,9 @@ RuntimeParameters runtime_parameters(const Design& design) {
   p.theta_hat0 = design.scenario.theta_hat0;
   p.torque_limit = design.scenario.torque_limit;
   p.plant_theta = design.robot.theta;
+  p.plant_viscous = design.robot.viscous;
+  p.plant_coulomb = design.robot.coulomb;
+  p.plant_coulomb_velocity = design.robot.coulomb_velocity;
   return p;
 }
 

@@ -185,6 +185,11 @@ void write_runtime_parameters(const RuntimeParameters& p, std::ostream& out) {
   put(out, "theta_hat0", p.theta_hat0);
   put(out, "torque_limit", p.torque_limit);
   if (p.plant_theta.size() > 0) put(out, "plant_theta", p.plant_theta);
+  if (p.plant_viscous.size() == n && p.plant_coulomb.size() == n) {
+    put(out, "plant_friction.viscous", p.plant_viscous);
+    put(out, "plant_friction.coulomb", p.plant_coulomb);
+    put(out, "plant_friction.coulomb_velocity", p.plant_coulomb_velocity);
+  }
   out.precision(precision);
 }
 
@@ -290,6 +295,11 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
   p.theta_hat0 = f.vector("theta_hat0", np);
   p.torque_limit = f.vector("torque_limit", n);
   if (f.has("plant_theta")) p.plant_theta = f.vector("plant_theta", np);
+  if (f.has("plant_friction.viscous")) {
+    p.plant_viscous = f.vector("plant_friction.viscous", n);
+    p.plant_coulomb = f.vector("plant_friction.coulomb", n);
+    p.plant_coulomb_velocity = f.number("plant_friction.coulomb_velocity");
+  }
   if (chain && p.mrac.projection.physically_consistent && (p.base_K * p.pi_hat0 - p.theta_hat0).norm() >
                                                                 1e-9 * std::max(1.0, p.theta_hat0.norm()))
     throw std::runtime_error(path + ": pi_hat0: K pi_hat0 must equal theta_hat0");

@@ -40,9 +40,11 @@ struct RuntimeParameters {
   SynthesisResult gains;                  // per joint: lambda, d0, d1, d2, k, l, W_m, W_phi
   Eigen::VectorXd theta_hat0;             // initial estimate
   Eigen::VectorXd torque_limit;           // [N m] per joint, 0: none
-  // The design's robot.theta, for example programs that simulate the plant; the controller
-  // does not use it (it knows theta_hat only).
-  Eigen::VectorXd plant_theta;
+  // The design's robot.theta and its joint friction (viscous [N m s/rad], Coulomb [N m] with the
+  // smooth sign tanh(qdot / coulomb_velocity), robot/robot_spec.h), for example programs that
+  // simulate the plant; the controller does not use them (it knows theta_hat only).
+  Eigen::VectorXd plant_theta, plant_viscous, plant_coulomb;
+  double plant_coulomb_velocity = 0.01;  // [rad/s]
 };
 
 // runtime.txt: one "key value..." line per field, numbers with 17 significant digits, so that a

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -178,27 +179,45 @@ TEST(Runtime, ExportRefusesWhatTheRuntimeCannotRun) {
 // the printed digits).
 constexpr double kPlantIntegrators = 1e-3;
 
-TEST(RuntimeExample, TheControlLoopEndsWhereSimulateDoes) {
-  const Design d = sampled("data/paper/mrac.json", "zoh");
-  const std::string dir = temp_dir("runtime_example");
+// Runs examples/runtime_loop on the export of d for its duration with reference r on every
+// joint, and compares the theta_hat it prints with mrac simulate's.
+void expect_example_ends_where_simulate_does(const Design& d, const std::string& name, const std::string& r) {
+  const std::string dir = temp_dir(name);
   {
     std::ofstream out(dir + "/runtime.txt");
     write_runtime_parameters(runtime_parameters(d), out);
   }
-  FILE* pipe = popen((std::string(MRAC_RUNTIME_LOOP) + " " + dir + "/runtime.txt 10").c_str(), "r");
+  std::ostringstream command;
+  command << MRAC_RUNTIME_LOOP << " " << dir << "/runtime.txt " << d.scenario.duration << " " << r;
+  FILE* pipe = popen(command.str().c_str(), "r");
   ASSERT_NE(pipe, nullptr);
-  char buffer[512] = {0};
-  const std::string line = std::fgets(buffer, sizeof buffer, pipe) ? buffer : "";
+  std::string line;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe)) line += buffer;
   ASSERT_EQ(pclose(pipe), 0) << line;
   const auto at = line.find("theta_hat = (");
   ASSERT_NE(at, std::string::npos) << line;
-  Eigen::VectorXd printed(5);
-  ASSERT_EQ(std::sscanf(line.c_str() + at, "theta_hat = (%lf, %lf, %lf, %lf, %lf)", &printed[0], &printed[1], &printed[2],
-                        &printed[3], &printed[4]),
-            5)
+  std::vector<double> values;
+  const char* c = line.c_str() + at + 13;
+  for (char* end = nullptr;; c = end + 1) {
+    values.push_back(std::strtod(c, &end));
+    if (end == c || *end != ',') break;
+  }
+  const SimulationResult result = simulate(d);
+  ASSERT_EQ(values.size(), static_cast<std::size_t>(result.final_theta_hat.size())) << line;
+  EXPECT_TRUE(matrices_near(Eigen::Map<const Eigen::VectorXd>(values.data(), result.final_theta_hat.size()),
+                            result.final_theta_hat, kPlantIntegrators))
       << line;
-  const SimulationResult r = simulate(d);
-  EXPECT_TRUE(matrices_near(printed, r.final_theta_hat, kPlantIntegrators)) << line;
+}
+
+TEST(RuntimeExample, TheControlLoopEndsWhereSimulateDoes) {
+  expect_example_ends_where_simulate_does(sampled("data/paper/mrac.json", "zoh"), "runtime_example", "1");
+  // The 6-joint arm, whose plant has joint friction (runtime.txt's plant_friction) and whose
+  // design compensates it.
+  Json ur5 = Json::parse(read_text(source_path("data/examples/arms/ur5_mrac.json")));
+  ur5["robot"]["urdf"]["file"] = source_path("data/examples/arms/ur5_like.urdf");
+  ASSERT_EQ(ur5["scenario"]["reference"]["amplitude"], 0.3);
+  expect_example_ends_where_simulate_does(sampled_chain(ur5, 2.0), "runtime_example_chain", "0.3");
 }
 
 }  // namespace
