@@ -10,7 +10,9 @@ namespace mrac {
 
 // The runtime's parameters for a design's MRAC: synthesized gains, the sample period and
 // discretization of scenario (zoh when the scenario gives none), theta_hat0, projection,
-// torque limits. Throws InputError naming the field when the design cannot be exported.
+// torque limits; for a serial chain its description, base parameters and (physically
+// consistent) pi_hat0; the plant's theta and friction for example programs. Throws InputError
+// naming the field when the design cannot be exported.
 RuntimeParameters runtime_parameters(const Design& design);
 
 // Writes <out>/runtime.txt and <out>/config.json (the effective design), atomically.
