@@ -23,8 +23,8 @@ constexpr double kQpTolerance = 1e-10;
 
 // project(): rounds of cuts, and the cuts' target above a floor, relative to the body's nominal
 // scale. A cut from an eigenvector misses by the second order of the rotation the projection
-// causes: after an integration step one or two rounds suffice; a body shrunk to a twentieth of
-// its size took up to 7 (test ChainPhysicalProjection.ProjectsOntoTheNearestPhysicalPoint). The
+// causes: after an integration step one or two rounds suffice; bodies shrunk to 2-9 % of their
+// size take up to 7 (test ChainPhysicalProjection.ProjectsOntoTheNearestPhysicalPoint prints it). The
 // target, a millionth of the scale above the floor, moves the floor (0.1 of the scale) by nothing
 // that matters.
 constexpr int kCutRounds = 12;
@@ -238,9 +238,10 @@ bool ChainPhysicalProjection::admissible(const double* pi, double tol) {
   return true;
 }
 
-// Appends, from slot k on, a cut for every constraint pi violates: the box's reach (normal
-// -+k_j, Gamma_pi times it -+G's column j), a body's eigenvectors below its floor, an armature.
-// Returns the new count (k when pi is in the set; capped at the storage).
+// Appends, from slot k on, a cut for every constraint pi violates: a body's eigenvectors below
+// its floor, an armature, then (with box, or once anything is cut) the box's reach (normal
+// -+k_j, Gamma_pi times it -+G's column j). Returns the new count (k when pi is in the set;
+// capped at the storage).
 int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box) {
   const int capacity = static_cast<int>(cut_target_.size()), entry = k;
   const auto push = [&](int support, int width, double target) {
@@ -296,7 +297,8 @@ bool ChainPhysicalProjection::project(double* pi_ptr, bool box) {
   int k = add_cuts(pi_ptr, 0, box);
   if (k == 0) return false;
   origin_ = pi;
-  for (int round = 0; round < kCutRounds && k > 0; ++round) {
+  rounds_ = 0;
+  for (int first = 0; rounds_ < kCutRounds && k > 0;) {
     // The projection of the origin onto {n_a . x >= t_a}: x = origin + sum l_a gn_a, l >= 0 from
     // the dual, each cut scaled to a unit metric and the largest violation's size.
     double reference = 0;
@@ -305,6 +307,8 @@ bool ChainPhysicalProjection::project(double* pi_ptr, bool box) {
     if (!(reference > 0)) break;
     for (int a = 0; a < k; ++a) {
       const double sa = std::sqrt(cut_metric_[a]);
+      cut_qp_.b[a] = (cut_normal_.col(a).dot(origin_) - cut_target_[a]) / (sa * reference);
+      if (a < first) continue;  // the metric of earlier cuts is unchanged: only the new rows
       for (int b = 0; b <= a; ++b) {
         double v = a == b ? cut_metric_[a] : 0.0;  // two boxes: Gamma_pi-orthogonal
         const int sb = cut_support_[static_cast<std::size_t>(b)], sa_ = cut_support_[static_cast<std::size_t>(a)];
@@ -315,15 +319,15 @@ bool ChainPhysicalProjection::project(double* pi_ptr, bool box) {
         }
         cut_qp_.M(a, b) = cut_qp_.M(b, a) = v / (sa * std::sqrt(cut_metric_[b]));
       }
-      cut_qp_.b[a] = (cut_normal_.col(a).dot(origin_) - cut_target_[a]) / (sa * reference);
     }
     cut_qp_.solve(k, kQpTolerance);
+    ++rounds_;
     pi = origin_;
     for (int a = 0; a < k; ++a)
       if (cut_qp_.l[a] > 0) pi += (cut_qp_.l[a] * reference / std::sqrt(cut_metric_[a])) * cut_gnormal_.col(a);
-    const int before = k;
+    first = k;
     k = add_cuts(pi_ptr, k, true);
-    if (k == before) break;  // in the set (or out of storage)
+    if (k == first) break;  // in the set (or out of storage)
   }
   return true;
 }

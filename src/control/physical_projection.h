@@ -68,6 +68,7 @@ class ChainPhysicalProjection {
   // box false: the box is checked only once a body or an armature is cut (the continuous law's
   // rate keeps it, to the integrator's rounding); true: always (an Euler step can leave it).
   bool project(double* pi, bool box = false);
+  int last_rounds() const { return rounds_; }  // the cutting-plane rounds of the last project()
   // The floors: body i's lambda_min(J_i) >= body_floor(i) [kg m^2], armature j >= armature_floor(j)
   // [kg m^2]. A body whose nominal pseudo-inertia is not positive definite (a massless link) is
   // not constrained.
@@ -92,6 +93,7 @@ class ChainPhysicalProjection {
   Eigen::VectorXd cut_target_, cut_metric_, origin_;
   std::vector<int> cut_support_, cut_width_;
   BoundQp cut_qp_;
+  int rounds_ = 0;
   int add_cuts(const double* pi, int k, bool box);
 };
 

@@ -307,7 +307,6 @@ void integrate_dense_projected(DenseStepper& st, ClosedLoop& loop, State& x, con
     x = st.current_state();
     if (loop.project(x)) st.initialize(x, st.current_time(), st.current_time_step());
   }
-  x = st.current_state();
 }
 
 // The same for the fixed-step RK4: steps of dt, shortened to land on each time.
@@ -330,7 +329,8 @@ void integrate_fixed_projected(odeint::runge_kutta4<State>& st, ClosedLoop& loop
 
 std::vector<double> segment_boundaries(const ScenarioSpec& s) {
   std::vector<double> b{0.0, s.duration};
-  if (s.sampling_period > 0) b.reserve(static_cast<std::size_t>(2 * s.duration / s.sampling_period) + 64);
+  if (s.sampling_period > 0)  // the samples, and with a delay the instants their torques act
+    b.reserve(static_cast<std::size_t>((s.computation_delay > 0 ? 2 : 1) * s.duration / s.sampling_period) + 64);
   for (const auto& sig : s.reference)
     for (double t : signal_breakpoints(sig, s.duration)) b.push_back(t);
   if (s.trajectory)

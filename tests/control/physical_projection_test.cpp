@@ -196,7 +196,7 @@ TEST(ChainPhysicalProjection, ProjectsOntoTheNearestPhysicalPoint) {
     EXPECT_EQ(same, y);
     inside.push_back(y);
   }
-  int cut_bodies = 0;
+  int cut_bodies = 0, most_rounds = 0;
   for (int trial = 0; trial < 30; ++trial) {
     Eigen::VectorXd x = arm.nominal;
     for (int b = 0; b < n; ++b) x.segment<10>(10 * b) *= 0.8 + 0.4 * u(rng);
@@ -208,6 +208,7 @@ TEST(ChainPhysicalProjection, ProjectsOntoTheNearestPhysicalPoint) {
     }
     Eigen::VectorXd P = x;
     ASSERT_TRUE(proj.project(P.data())) << "trial " << trial;
+    most_rounds = std::max(most_rounds, proj.last_rounds());
     EXPECT_TRUE(proj.admissible(P.data())) << "trial " << trial;
     const double dx = std::sqrt(inner(x - P, x - P));
     for (const Eigen::VectorXd& y : inside) {
@@ -218,6 +219,7 @@ TEST(ChainPhysicalProjection, ProjectsOntoTheNearestPhysicalPoint) {
     }
   }
   EXPECT_GT(cut_bodies, 30);
+  std::printf("cutting-plane rounds: at most %d over 30 points\n", most_rounds);
 }
 
 TEST(ChainPhysicalProjection, LiftsAScaledEstimateAndRefusesOneNoBodiesHave) {
