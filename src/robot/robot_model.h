@@ -33,6 +33,15 @@ class RobotModel {
   // Y(q, q', a): n x p with Y theta = D(q) a + C(q, q') q' + g(q).
   virtual void regressor(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot,
                          const Eigen::VectorXd& a, Eigen::Ref<Eigen::MatrixXd> Y) const = 0;
+  // Forward dynamics q'' = D(q)^-1 (tau - C(q, q') q' - g(q)) [rad/s^2] for a torque tau [N m],
+  // when the model has a closed form that is cheaper than assembling D, C, g and factoring D (the
+  // simulator's plant calls it at every right-hand side). Returns false when it has none; the
+  // caller then assembles and factors. Precondition: D(q) positive definite (physical theta).
+  virtual bool forward_dynamics(const Eigen::VectorXd& /*theta*/, const Eigen::VectorXd& /*q*/,
+                                const Eigen::VectorXd& /*qdot*/, const Eigen::VectorXd& /*tau*/,
+                                Eigen::Ref<Eigen::VectorXd> /*qddot*/) const {
+    return false;
+  }
 };
 
 // The paper's two-link planar arm (section 4), theta = [theta1..theta5]:
@@ -55,6 +64,9 @@ class TwoLinkPlanar final : public RobotModel {
                Eigen::Ref<Eigen::VectorXd> g) const override;
   void regressor(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, const Eigen::VectorXd& a,
                  Eigen::Ref<Eigen::MatrixXd> Y) const override;
+  // One sine-cosine pair per joint angle and Cramer's rule on the 2 x 2 D.
+  bool forward_dynamics(const Eigen::VectorXd& theta, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot,
+                        const Eigen::VectorXd& tau, Eigen::Ref<Eigen::VectorXd> qddot) const override;
 
  private:
   double g0_, offset_;

@@ -46,4 +46,20 @@ void TwoLinkPlanar::regressor(const Eigen::VectorXd& q, const Eigen::VectorXd& q
   Y(1, 4) = g0_ * c12;
 }
 
+bool TwoLinkPlanar::forward_dynamics(const Eigen::VectorXd& t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                     const Eigen::VectorXd& tau, Eigen::Ref<Eigen::VectorXd> qdd) const {
+  const double s2 = std::sin(q[1]), c2 = std::cos(q[1]);
+  const double s1 = std::sin(q[0] + offset_), c1 = std::cos(q[0] + offset_);
+  const double c12 = c1 * c2 - s1 * s2;  // cos(q1 + q2 + o) without a third evaluation
+  const double h = t[2] * s2;
+  // r = tau - C q' - g, C and g as in mass_matrix, coriolis and gravity above.
+  const double r0 = tau[0] + h * (2 * qd[0] * qd[1] + qd[1] * qd[1]) - g0_ * (t[3] * c1 + t[4] * c12);
+  const double r1 = tau[1] - h * qd[0] * qd[0] - g0_ * t[4] * c12;
+  const double d00 = t[0] + t[1] + 2 * t[2] * c2, d01 = t[1] + t[2] * c2, d11 = t[1];
+  const double det = d00 * d11 - d01 * d01;  // > 0: D is positive definite
+  qdd[0] = (d11 * r0 - d01 * r1) / det;
+  qdd[1] = (d00 * r1 - d01 * r0) / det;
+  return true;
+}
+
 }  // namespace mrac

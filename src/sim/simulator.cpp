@@ -88,6 +88,9 @@ class ClosedLoop {
     D_.setZero(n_, n_);
     C_.setZero(n_, n_);
     theta_plant_ = d.robot.theta;
+    limited_ = (s_.torque_limit.array() > 0).any();
+    closed_form_ = model_->forward_dynamics(theta_plant_, q_, qdot_, rhs_, vel_);  // at rest: a probe
+    frictional_ = (d.robot.viscous.array() != 0).any() || (d.robot.coulomb.array() != 0).any();
     scratch_.assign(static_cast<std::size_t>(controller_->num_states()) + 1, 0.0);
     rng_.seed(s_.seed);
   }
@@ -134,34 +137,46 @@ class ClosedLoop {
       q_[i] = x[i];
       qdot_[i] = x[n_ + i];
     }
-    reference_outputs(x, t);
     in_.t = t;
-    in_.qdot = qdot_;
-    if (s_.sampling_period > 0) {
-      in_.q = y_held_;
+    if (controller_->discrete() && dx) {
+      // Between samples a discrete controller holds its torque: the right-hand side needs only
+      // the reference input r (for the reference model's states) and the plant.
+      reference_inputs(t);
+      u_applied_ = u_held_;
     } else {
-      for (int i = 0; i < n_; ++i) in_.q[i] = quantize(q_[i], s_.quantization[i]);
+      reference_outputs(x, t);
+      in_.qdot = qdot_;
+      if (s_.sampling_period > 0) {
+        in_.q = y_held_;
+      } else {
+        for (int i = 0; i < n_; ++i) in_.q[i] = quantize(q_[i], s_.quantization[i]);
+      }
+      if (controller_->discrete()) {
+        u_ = u_held_;  // no controller state in the integration: nothing to evaluate
+      } else {
+        double* dctrl = dx ? dx + ctrl_offset_ : scratch_dx();
+        controller_->evaluate(in_, x + ctrl_offset_, dctrl, u_);
+      }
+      u_applied_ = s_.sampling_period > 0 ? u_held_ : u_;
     }
-    if (controller_->discrete()) {
-      u_ = u_held_;  // no controller state in the integration: nothing to evaluate
-    } else {
-      double* dctrl = dx ? dx + ctrl_offset_ : scratch_dx();
-      controller_->evaluate(in_, x + ctrl_offset_, dctrl, u_);
-    }
-    u_applied_ = s_.sampling_period > 0 ? u_held_ : u_;
-    saturate(u_applied_);
+    if (limited_) saturate(u_applied_);
     if (!dx) return;
     // Plant: D q'' = u - C q' - g - friction
-    model_->mass_matrix(theta_plant_, q_, D_);
-    model_->coriolis(theta_plant_, q_, qdot_, C_);
-    model_->gravity(theta_plant_, q_, g_);
-    rhs_.noalias() = u_applied_ - C_ * qdot_;
-    rhs_ -= g_;
-    for (int i = 0; i < n_; ++i) {
-      rhs_[i] -= plant_friction(d_.robot, i, qdot_[i]);
+    if (closed_form_) {
+      rhs_ = u_applied_;
+      if (frictional_)
+        for (int i = 0; i < n_; ++i) rhs_[i] -= plant_friction(d_.robot, i, qdot_[i]);
+      model_->forward_dynamics(theta_plant_, q_, qdot_, rhs_, vel_);
+    } else {
+      model_->mass_matrix(theta_plant_, q_, D_);
+      model_->coriolis(theta_plant_, q_, qdot_, C_);
+      model_->gravity(theta_plant_, q_, g_);
+      rhs_.noalias() = u_applied_ - C_ * qdot_;
+      rhs_ -= g_;
+      for (int i = 0; i < n_; ++i) rhs_[i] -= plant_friction(d_.robot, i, qdot_[i]);
+      llt_.compute(D_);  // D is symmetric positive definite (checked on theta at load)
+      vel_ = llt_.solve(rhs_);
     }
-    llt_.compute(D_);  // D is symmetric positive definite (checked on theta at load)
-    vel_ = llt_.solve(rhs_);
     for (int i = 0; i < n_; ++i) {
       dx[i] = qdot_[i];
       dx[n_ + i] = vel_[i];
@@ -222,6 +237,12 @@ class ClosedLoop {
   // Where the controller's state derivative goes when only its torque is wanted.
   double* scratch_dx() { return scratch_.data(); }
 
+  // r(t) alone: what the reference model's right-hand side needs.
+  void reference_inputs(double t) {
+    if (traj_) return;  // a played trajectory has no reference-model states
+    for (int i = 0; i < n_; ++i) in_.r[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], t, segment_mid_);
+  }
+
   void reference_outputs(const double* x, double t) {
     if (traj_) {
       evaluate_trajectory(*traj_, t, segment_mid_, in_.qd, in_.qd_dot, in_.qd_ddot);
@@ -275,6 +296,8 @@ class ClosedLoop {
   std::mt19937_64 rng_;
   double segment_mid_ = 0;
   bool payload_applied_ = false;
+  bool limited_ = false, frictional_ = false;  // any torque limit; any plant friction
+  bool closed_form_ = false;                   // the model's forward_dynamics (else D, C, g, LLT)
   long rhs_count_ = 0, rhs_budget_ = 0;
 };
 
@@ -594,7 +617,10 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
         integrate_dense_projected(stepper, loop, x, times, dt, projected, observer);
         dt = std::max(stepper.current_time_step(), 1e-9);
       } else if (s.integrator == "rk4") {
-        odeint::integrate_times(boost::ref(rk4), std::ref(loop), x, times.begin(), times.end(), s.dt, observer);
+        // A discrete controller's segment is a sample period (or less): equal steps tile it, so
+        // that rounding in t1 - t0 never adds a step of a few ulps (four right-hand sides).
+        const double h = loop.controller().discrete() ? (t1 - t0) / std::ceil((t1 - t0) / s.dt - 1e-9) : s.dt;
+        odeint::integrate_times(boost::ref(rk4), std::ref(loop), x, times.begin(), times.end(), h, observer);
       } else {
         // integrate_times re-initializes the stepper at the segment start (no stale FSAL state).
         odeint::integrate_times(boost::ref(stepper), std::ref(loop), x, times.begin(), times.end(), dt, observer);

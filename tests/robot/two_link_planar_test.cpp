@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <random>
 
@@ -45,6 +47,35 @@ TEST(TwoLinkPlanar, RegressorTimesThetaIsTheEquationOfMotion) {
     model.gravity(theta, q, g);
     model.regressor(q, qd, a, Y);
     ASSERT_TRUE(testing::matrices_near(Y * theta, D * a + C * qd + g, kRounding * 1e3));
+  }
+}
+
+// The closed form the simulator's plant uses: its q'' put back into the equation of motion
+// (through the regressor, which shares no code with it) gives tau again, and it agrees with
+// factoring D. Random physical arms (masses, lengths, offsets) keep D positive definite.
+TEST(TwoLinkPlanar, ForwardDynamicsSolvesTheEquationOfMotion) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> mass(0.5, 20.0), length(0.2, 2.0);
+  TwoLinkPlanar model(9.81, -0.7);
+  Eigen::MatrixXd D(2, 2), C(2, 2), Y(2, 5);
+  Eigen::VectorXd g(2), qdd(2);
+  for (int trial = 0; trial < 500; ++trial) {
+    const double m1 = mass(rng), m2 = mass(rng), l1 = length(rng), l2 = length(rng);
+    Eigen::VectorXd theta(5);  // point masses at the link ends (the paper's section 4 arm)
+    theta << m1 * l1 * l1, m2 * l2 * l2, m2 * l1 * l2, (m1 + m2) * l1, m2 * l2;
+    theta[0] += m2 * l1 * l1;
+    const Eigen::VectorXd q = random_vector(rng, 2, 4.0), qd = random_vector(rng, 2, 5.0),
+                          tau = random_vector(rng, 2, 200.0);
+    ASSERT_TRUE(model.forward_dynamics(theta, q, qd, tau, qdd));
+    model.regressor(q, qd, qdd, Y);
+    // Residual of O(10) products of terms up to |theta| |qdd| ~ 1e4: 1e3 ulps of that size.
+    const double scale = theta.cwiseAbs().maxCoeff() * (qdd.cwiseAbs().maxCoeff() + 25.0) + tau.cwiseAbs().maxCoeff();
+    ASSERT_TRUE(testing::matrices_near(Y * theta, tau, kRounding * scale));
+    model.mass_matrix(theta, q, D);
+    model.coriolis(theta, q, qd, C);
+    model.gravity(theta, q, g);
+    const Eigen::VectorXd factored = D.llt().solve(tau - C * qd - g);
+    ASSERT_TRUE(testing::matrices_near(qdd, factored, kRounding * scale / D.eigenvalues().real().minCoeff()));
   }
 }
 
