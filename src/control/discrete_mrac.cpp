@@ -169,7 +169,7 @@ void DiscreteMracController::update(const ControlInput& in, double* x, Eigen::Ve
   if (physical_) physical_->base(th, theta_);
   else for (int j = 0; j < p_; ++j) theta_[j] = th[j];
   model_.regressor(q, qhat_dot_, v_, Y_);
-  u.noalias() = Y_ * theta_;                                              // eqs. (24)-(25)
+  for (int i = 0; i < n_; ++i) u[i] = Y_.row(i).dot(theta_);             // eqs. (24)-(25)
   if (spec_.comp_viscous.size() == n_)
     for (int i = 0; i < n_; ++i)
       u[i] += spec_.comp_viscous[i] * qhat_dot_[i] +

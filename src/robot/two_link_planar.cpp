@@ -31,7 +31,8 @@ void TwoLinkPlanar::gravity(const Eigen::VectorXd& t, const Eigen::VectorXd& q,
 void TwoLinkPlanar::regressor(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                               const Eigen::VectorXd& a, Eigen::Ref<Eigen::MatrixXd> Y) const {
   const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
-  const double c1 = std::cos(q[0] + offset_), c12 = std::cos(q[0] + q[1] + offset_);
+  const double c1 = std::cos(q[0] + offset_), s1 = std::sin(q[0] + offset_);
+  const double c12 = c1 * c2 - s1 * s2;  // cos(q1 + q2 + o), as in forward_dynamics
   // Row 1: t1 a1 + t2 (a1 + a2) + t3 (c2 (2 a1 + a2) - s2 (2 q1' q2' + q2'^2)) + g (t4 c1 + t5 c12)
   Y(0, 0) = a[0];
   Y(0, 1) = a[0] + a[1];

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <boost/numeric/odeint.hpp>
+#include <boost/random/normal_distribution.hpp>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -127,8 +128,8 @@ class ClosedLoop {
   void operator()(const State& x, State& dx, double t) {
     if (++rhs_count_ > rhs_budget_) throw Diverged{t, "integration stalled (step size collapsed): stiff or diverging"};
     evaluate(x.data(), dx.data(), t);
-    for (double v : dx)
-      if (!std::isfinite(v)) throw Diverged{t, "non-finite state derivative"};
+    if (!Eigen::Map<const Eigen::VectorXd>(dx.data(), static_cast<Eigen::Index>(dx.size())).allFinite())
+      throw Diverged{t, "non-finite state derivative"};
   }
 
   // Fills in_ and the torques at (x, t); writes dx when given.
@@ -139,10 +140,9 @@ class ClosedLoop {
     }
     in_.t = t;
     if (controller_->discrete() && dx) {
-      // Between samples a discrete controller holds its torque: the right-hand side needs only
-      // the reference input r (for the reference model's states) and the plant.
+      // Between samples a discrete controller's torque is held (u_applied_, set by hold()): the
+      // right-hand side needs only r, for the reference model's states, and the plant.
       reference_inputs(t);
-      u_applied_ = u_held_;
     } else {
       reference_outputs(x, t);
       in_.qdot = qdot_;
@@ -157,11 +157,16 @@ class ClosedLoop {
         double* dctrl = dx ? dx + ctrl_offset_ : scratch_dx();
         controller_->evaluate(in_, x + ctrl_offset_, dctrl, u_);
       }
-      u_applied_ = s_.sampling_period > 0 ? u_held_ : u_;
+      if (s_.sampling_period <= 0) {
+        u_applied_ = u_;
+        if (limited_) saturate(u_applied_);
+      }
     }
-    if (limited_) saturate(u_applied_);
-    if (!dx) return;
-    // Plant: D q'' = u - C q' - g - friction
+    if (dx) plant_derivative(x, dx);
+  }
+  // dx of the plant (D q'' = u - C q' - g - friction) and of the reference model, at q_, qdot_
+  // with the applied torque u_applied_; the controller's part of dx is the caller's.
+  void plant_derivative(const double* x, double* dx) {
     if (closed_form_) {
       rhs_ = u_applied_;
       if (frictional_)
@@ -205,7 +210,7 @@ class ClosedLoop {
   void sample(const State& x, double t) {
     for (int i = 0; i < n_; ++i) {
       double y = x[static_cast<std::size_t>(i)];
-      if (s_.noise_std[i] > 0) y += std::normal_distribution<double>(0.0, s_.noise_std[i])(rng_);
+      if (s_.noise_std[i] > 0) y += s_.noise_std[i] * unit_normal_(rng_);
       y_held_[i] = quantize(y, s_.quantization[i]);
     }
     // Torque computed from the new sample, held until the next one (zero-order hold).
@@ -221,14 +226,21 @@ class ClosedLoop {
       pending_t_[at] = t + s_.computation_delay;
       ++pending_count_;
     } else {
-      u_held_ = u_computed_;
+      hold(u_computed_);
     }
+  }
+
+  // The torque applied from now to the next boundary of a sampled run: u, saturated.
+  void hold(const Eigen::VectorXd& u) {
+    u_held_ = u;
+    u_applied_ = u;
+    if (limited_) saturate(u_applied_);
   }
 
   // Applies, in order, every pending torque due at t (a segment boundary).
   void apply_pending(double t) {
     while (pending_count_ > 0 && pending_t_[pending_head_] <= t + 1e-9 * std::max(1.0, t)) {
-      u_held_ = pending_u_[pending_head_];
+      hold(pending_u_[pending_head_]);
       pending_head_ = (pending_head_ + 1) % pending_u_.size();
       --pending_count_;
     }
@@ -251,11 +263,17 @@ class ClosedLoop {
     }
     for (int i = 0; i < n_; ++i) {
       const ReferenceModel& rm = refs_[static_cast<std::size_t>(i)];
-      const Eigen::Map<const Eigen::VectorXd> z(x + 2 * n_ + ref_offset_[static_cast<std::size_t>(i)], rm.order);
+      const double* z = x + 2 * n_ + ref_offset_[static_cast<std::size_t>(i)];
       in_.r[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], t, segment_mid_);
-      in_.qd[i] = rm.c0.dot(z);
-      in_.qd_dot[i] = rm.c1.dot(z);
-      in_.qd_ddot[i] = rm.c2.dot(z) + rm.c2b * in_.r[i];
+      double qd = 0, qd_dot = 0, qd_ddot = rm.c2b * in_.r[i];
+      for (int k = 0; k < rm.order; ++k) {
+        qd += rm.c0[k] * z[k];
+        qd_dot += rm.c1[k] * z[k];
+        qd_ddot += rm.c2[k] * z[k];
+      }
+      in_.qd[i] = qd;
+      in_.qd_dot[i] = qd_dot;
+      in_.qd_ddot[i] = qd_ddot;
     }
   }
 
@@ -294,6 +312,9 @@ class ClosedLoop {
   std::vector<double> pending_t_;
   std::size_t pending_head_ = 0, pending_count_ = 0;
   std::mt19937_64 rng_;
+  // Boost's ziggurat: a few times faster than std::normal_distribution's polar method, and the
+  // same sequence with every standard library (std's algorithm is the library's choice).
+  boost::random::normal_distribution<double> unit_normal_;
   double segment_mid_ = 0;
   bool payload_applied_ = false;
   bool limited_ = false, frictional_ = false;  // any torque limit; any plant friction
@@ -553,6 +574,11 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     loop.evaluate(xs.data(), nullptr, t);
     const ControlInput& in = loop.input();
     const Eigen::VectorXd& u = loop.applied_torque();
+    for (int i = 0; i < n; ++i) e[i] = xs[static_cast<std::size_t>(i)] - in.qd[i];
+    ctrl.theta_hat(loop.controller_state(xs), th);
+    metrics.add(t, e, u);
+    result.end_time = t;
+    if (!sink) return;  // a tuner's run: metrics only
     ctrl.velocity_estimate(in, loop.controller_state(xs), vel);
     std::size_t c = 0;
     row[c++] = t;
@@ -560,10 +586,9 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     for (int i = 0; i < n; ++i) row[c++] = xs[static_cast<std::size_t>(i)];
     for (int i = 0; i < n; ++i) row[c++] = xs[static_cast<std::size_t>(n + i)];
     for (int i = 0; i < n; ++i) row[c++] = in.qd[i];
-    for (int i = 0; i < n; ++i) row[c++] = e[i] = xs[static_cast<std::size_t>(i)] - in.qd[i];
+    for (int i = 0; i < n; ++i) row[c++] = e[i];
     for (int i = 0; i < n; ++i) row[c++] = u[i];
     for (int i = 0; i < n; ++i) row[c++] = vel[i];
-    ctrl.theta_hat(loop.controller_state(xs), th);
     for (Eigen::Index j = 0; j < th.size(); ++j) row[c++] = th[j];
     if (log_noise) {
       for (int i = 0; i < n; ++i) row[c++] = xs[static_cast<std::size_t>(i)] + (s.log_noise_q > 0 ? q_noise(log_rng) : 0.0);
@@ -571,9 +596,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     }
     if (s.computation_delay > 0)
       for (int i = 0; i < n; ++i) row[c++] = loop.computed_torque()[i];
-    metrics.add(t, e, u);
-    if (sink) sink(row);
-    result.end_time = t;
+    sink(row);
   };
 
   // Reused across segments, sized once: nothing on the integration path allocates per step.

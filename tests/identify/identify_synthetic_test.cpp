@@ -2,6 +2,8 @@
 // derivatives, tau = Y theta + friction + armature), so that the truth is known exactly.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 
 #include "config/design.h"
@@ -220,7 +222,10 @@ TEST(IdentifySynthetic, PhysicalConstraintKeepsMassMatrixPositiveDefinite) {
   const auto& t = r.estimate.phi;
   EXPECT_GT(t[0], 0);
   EXPECT_GT(t[1], 0);
-  EXPECT_GE(t[0] * t[1] - t[2] * t[2], 0);
+  // On the boundary, t1 t2 - t3^2 evaluated in floating point is 0 up to the rounding of its two
+  // products (an ulp each of t1 t2 ~ 1): a few eps of t1 t2 below 0 is still on it.
+  const double rounding = 4 * std::numeric_limits<double>::epsilon() * t[0] * t[1];
+  EXPECT_GE(t[0] * t[1] - t[2] * t[2], -rounding);
   EXPECT_LT(t[0] * t[1] - t[2] * t[2], 1e-3 * t[0] * t[1]);  // it sits on the boundary
   bool boundary = false;
   for (const auto& w : r.warnings) boundary |= w.find("boundary") != std::string::npos;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "config/design.h"
@@ -162,6 +163,38 @@ TEST(DiscreteHajjirSchwartz, EstimatesStayInsideTheProjectionAtEverySample) {
   });
   EXPECT_FALSE(r.diverged) << r.divergence_reason;
   EXPECT_GT(at_edge, 0) << "the bounds must bind for this test to mean anything";
+}
+
+// data/paper/tune.json integrates the plant with one classic RK4 step per sample (the torque is
+// held, the arm moves a few mrad per 1 ms sample: docs/tuning.md). Against dopri5 at rtol 1e-10,
+// on the tuning scenario with its noise, the logs agree to well under the quantum of the encoder
+// it models (quantization itself is off here: a 1e-12 rad difference can flip a quantum, and the
+// runs then part by one quantum's torque for reasons unrelated to the integrator).
+TEST(SampledPlant, OneRk4StepPerSampleIsAsAccurateAsDopri5OnTheTuningScenario) {
+  // RK4's local error ~ h^5 |x^(5)| / 120 with h = 1 ms and |x^(5)| <~ 1e4 rad/s^5: 1e-13 rad per
+  // sample, 1e-9 rad after 10^4 samples if every one added up.
+  constexpr double kRk4PerSample = 1e-9;  // [rad]
+  Json j = Json::parse(read_text(source_path("data/paper/tune.json")));
+  ASSERT_EQ(j["scenario"]["integrator"]["method"], "rk4");
+  ASSERT_EQ(j["scenario"]["integrator"]["dt"], j["scenario"]["sampling_period"]);
+  j["scenario"].erase("quantization");
+  j.erase("tune");
+  std::vector<std::vector<double>> rk4, dopri5;
+  const Design d = parse_design(j.dump(), "rk4.json");
+  const SimulationResult a = simulate(d, [&](const std::vector<double>& row) { rk4.push_back(row); });
+  j["scenario"]["integrator"] = {{"method", "dopri5"}, {"rtol", 1e-10}, {"atol", 1e-12}};
+  const SimulationResult b = simulate(parse_design(j.dump(), "dopri5.json"), [&](const std::vector<double>& row) { dopri5.push_back(row); });
+  ASSERT_FALSE(a.diverged || b.diverged);
+  ASSERT_EQ(rk4.size(), dopri5.size());
+  EXPECT_EQ(a.rhs_evaluations, 4 * static_cast<long>(std::lround(d.scenario.duration / d.scenario.sampling_period)));
+  const std::vector<std::string> columns = log_columns(d);
+  double worst = 0;
+  for (std::size_t k = 0; k < rk4.size(); ++k)
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      if (columns[c] == "q1" || columns[c] == "q2") worst = std::max(worst, std::abs(rk4[k][c] - dopri5[k][c]));
+  EXPECT_LT(worst, kRk4PerSample);
+  EXPECT_GT(b.rhs_evaluations, a.rhs_evaluations) << "the reference must be the more careful integration";
+  std::cout << "max |q_rk4 - q_dopri5| = " << worst << " rad; rhs " << a.rhs_evaluations << " / " << b.rhs_evaluations << "\n";
 }
 
 }  // namespace
