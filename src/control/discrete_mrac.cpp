@@ -208,7 +208,7 @@ void DiscreteMracController::update(const ControlInput& in, double* x, Eigen::Ve
     for (int j = 0; j < p_; ++j) step(x + z_offset_ + (i * p_ + j) * kFilterOrder, Y_(i, j));
     if (spec_.saturation == SaturationAdaptation::applied) step(x + s_offset_ + i * kFilterOrder, at_limit ? deficit_[i] : 0.0);
   }
-  u_last_ = u;
+  for (int i = 0; i < n_; ++i) u_last_[i] = u[i];
 }
 
 }  // namespace mrac

@@ -168,9 +168,7 @@ class ClosedLoop {
   // with the applied torque u_applied_; the controller's part of dx is the caller's.
   void plant_derivative(const double* x, double* dx) {
     if (closed_form_) {
-      rhs_ = u_applied_;
-      if (frictional_)
-        for (int i = 0; i < n_; ++i) rhs_[i] -= plant_friction(d_.robot, i, qdot_[i]);
+      for (int i = 0; i < n_; ++i) rhs_[i] = frictional_ ? u_applied_[i] - plant_friction(d_.robot, i, qdot_[i]) : u_applied_[i];
       model_->forward_dynamics(theta_plant_, q_, qdot_, rhs_, vel_);
     } else {
       model_->mass_matrix(theta_plant_, q_, D_);
