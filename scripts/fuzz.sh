@@ -20,7 +20,7 @@ B=build/fuzz
 # targets add -fsanitize=fuzzer (fuzz/CMakeLists.txt).
 # EIGEN_MALLOC_ALREADY_ALIGNED: as in scripts/sanitize.sh (Eigen's allocator under ASan against
 # the Debian Ceres library's).
-FLAGS="-g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
+FLAGS="-gline-tables-only -O1 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
 cmake -S . -B "$B" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="" -DCMAKE_CXX_COMPILER="$CXX" \
   -DCMAKE_CXX_FLAGS="$FLAGS" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DMRAC_BUILD_FUZZ=ON -DMRAC_BUILD_TESTS=OFF -DMRAC_BUILD_BENCH=OFF >/dev/null

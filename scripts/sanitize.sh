@@ -16,14 +16,16 @@ cd "$(dirname "$0")/.."
 CXX="${CXX:-g++}"
 JOBS="${SANITIZE_JOBS:-$(nproc)}"
 EXCLUDE="${SANITIZE_EXCLUDE-ReliabilityLong\.}"
-# Debug keeps assertions (Eigen index checks) on; -O1 keeps the run time bearable.
+# Debug keeps assertions (Eigen index checks) on; -O1 keeps the run time bearable. -g1 (line
+# tables and function names: all a sanitizer's stack trace prints) instead of -g compiles the
+# Ceres-heavy sources about 4x faster (identify.cpp: 130 s against 34 s on this machine).
 # Under AddressSanitizer Eigen switches to its own aligned allocator (Memory.h tests
 # __SANITIZE_ADDRESS__), while the Debian libceres.a that gets linked in was built with malloc:
 # one Eigen template instantiated both ways allocates in one and frees in the other (an ASan
 # bad-free in Ceres' dense covariance for 48 and more parameters). ASan's malloc is 16-byte
 # aligned, which is all Eigen needs without AVX, so the plain allocator is used everywhere.
 FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
-cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DCMAKE_CXX_COMPILER="$CXX" \
+cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DCMAKE_CXX_COMPILER="$CXX" \
   -DCMAKE_CXX_FLAGS="$FLAGS" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DMRAC_BUILD_BENCH=OFF -DMRAC_BUILD_FUZZ=OFF >/dev/null
 cmake --build build/asan -j "$JOBS" --target mrac mrac_tests
