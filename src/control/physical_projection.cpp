@@ -199,6 +199,7 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
   cut_target_.setZero(cuts);
   cut_metric_.setZero(cuts);
   origin_.setZero(m);
+  theta_.setZero(K_.rows());  // sized here: the first projection must not allocate (step() in the runtime)
   cut_support_.assign(static_cast<std::size_t>(cuts), -1);
   cut_width_.assign(static_cast<std::size_t>(cuts), 0);
   cut_qp_.reserve(static_cast<int>(cuts));

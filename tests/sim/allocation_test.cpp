@@ -1,9 +1,12 @@
 // The right-hand side and the output path allocate nothing: the number of heap allocations of
-// a simulation must not grow with its length. (The counter below replaces the global operator
-// new for this test binary; it only counts.)
+// a simulation must not grow with its length. The counters below replace, for this test binary,
+// the global operator new and, on glibc without AddressSanitizer, malloc and its relatives too
+// (forwarding to glibc's own __libc_* functions): Eigen's dynamic-size matrices allocate with
+// malloc, not with operator new, so counting operator new alone would miss them. They only count.
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdlib>
 #include <new>
 
@@ -12,11 +15,61 @@
 #include "test_util.h"
 
 namespace {
-std::atomic<long> g_allocations{0};
+std::atomic<long> g_allocations{0};  // constant-initialized: safe in a malloc called before main
 }
 
-void* operator new(std::size_t size) {
+#if defined(__SANITIZE_ADDRESS__)
+#define MRAC_TEST_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define MRAC_TEST_UNDER_ASAN 1
+#endif
+#endif
+
+// AddressSanitizer brings its own malloc: there only operator new is counted.
+#if defined(__GLIBC__) && !defined(MRAC_TEST_UNDER_ASAN)
+#define MRAC_TEST_COUNTS_MALLOC 1
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+void* malloc(std::size_t size) noexcept {
   ++g_allocations;
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) noexcept {
+  ++g_allocations;
+  return __libc_calloc(count, size);
+}
+void* realloc(void* p, std::size_t size) noexcept {
+  ++g_allocations;
+  return __libc_realloc(p, size);
+}
+void free(void* p) noexcept { __libc_free(p); }
+void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
+  ++g_allocations;
+  return __libc_memalign(alignment, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) noexcept {
+  ++g_allocations;
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
+  ++g_allocations;
+  void* p = __libc_memalign(alignment, size);
+  if (!p) return ENOMEM;
+  *out = p;
+  return 0;
+}
+}
+#endif
+
+void* operator new(std::size_t size) {
+#if !defined(MRAC_TEST_COUNTS_MALLOC)
+  ++g_allocations;  // else the malloc below counts it
+#endif
   if (void* p = std::malloc(size ? size : 1)) return p;
   throw std::bad_alloc();
 }
@@ -25,6 +78,24 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace mrac {
 namespace {
+
+// The counter sees what the tests below must rule out: an allocation by operator new, and (where
+// malloc is counted) one by an Eigen dynamic-size vector. Without this, a counter that missed
+// them would pass every test here.
+TEST(SimAllocation, TheCounterSeesOperatorNewAndEigensMalloc) {
+  long before = g_allocations.load();
+  auto* boxed = new double(1.0);
+  EXPECT_GT(g_allocations.load(), before);
+  delete boxed;
+#if defined(MRAC_TEST_COUNTS_MALLOC)
+  before = g_allocations.load();
+  Eigen::VectorXd v(100);
+  v.setOnes();
+  EXPECT_GT(g_allocations.load(), before) << v.sum();
+#else
+  GTEST_SKIP() << "AddressSanitizer's malloc: only operator new is counted in this build";
+#endif
+}
 
 long allocations_for(double duration, const std::string& file) {
   Design d = load_design(testing::source_path("data/paper/" + file));
