@@ -78,6 +78,7 @@ class ClosedLoop {
     // state, so that between samples only the plant (and the reference model) is integrated.
     if (controller_->discrete()) discrete_state_.assign(static_cast<std::size_t>(controller_->num_states()), 0.0);
     dim_ = ctrl_offset_ + (controller_->discrete() ? 0 : controller_->num_states());
+    discrete_ = controller_->discrete();
     for (auto* v : {&in_.q, &in_.qdot, &in_.r, &in_.qd, &in_.qd_dot, &in_.qd_ddot, &u_, &u_applied_, &u_held_,
                     &u_computed_, &y_held_, &q_, &qdot_, &rhs_, &g_, &vel_})
       v->setZero(n_);
@@ -128,8 +129,7 @@ class ClosedLoop {
   void operator()(const State& x, State& dx, double t) {
     if (++rhs_count_ > rhs_budget_) throw Diverged{t, "integration stalled (step size collapsed): stiff or diverging"};
     evaluate(x.data(), dx.data(), t);
-    if (!Eigen::Map<const Eigen::VectorXd>(dx.data(), static_cast<Eigen::Index>(dx.size())).allFinite())
-      throw Diverged{t, "non-finite state derivative"};
+    if (!all_finite(dx)) throw Diverged{t, "non-finite state derivative"};
   }
 
   // Fills in_ and the torques at (x, t); writes dx when given.
@@ -139,10 +139,12 @@ class ClosedLoop {
       qdot_[i] = x[n_ + i];
     }
     in_.t = t;
-    if (controller_->discrete() && dx) {
-      // Between samples a discrete controller's torque is held (u_applied_, set by hold()): the
-      // right-hand side needs only r, for the reference model's states, and the plant.
-      reference_inputs(t);
+    if (discrete_) {
+      // A discrete controller's torque is held (u_applied_, set by hold()) and its inputs are set
+      // at samples (sample()): a right-hand side needs only r, for the reference model's states,
+      // and the plant; an output needs the reference model's outputs.
+      if (dx) reference_inputs(t);
+      else reference_outputs(x, t);
     } else {
       reference_outputs(x, t);
       in_.qdot = qdot_;
@@ -151,12 +153,8 @@ class ClosedLoop {
       } else {
         for (int i = 0; i < n_; ++i) in_.q[i] = quantize(q_[i], s_.quantization[i]);
       }
-      if (controller_->discrete()) {
-        u_ = u_held_;  // no controller state in the integration: nothing to evaluate
-      } else {
-        double* dctrl = dx ? dx + ctrl_offset_ : scratch_dx();
-        controller_->evaluate(in_, x + ctrl_offset_, dctrl, u_);
-      }
+      double* dctrl = dx ? dx + ctrl_offset_ : scratch_dx();
+      controller_->evaluate(in_, x + ctrl_offset_, dctrl, u_);
       if (s_.sampling_period <= 0) {
         u_applied_ = u_;
         if (limited_) saturate(u_applied_);
@@ -247,6 +245,17 @@ class ClosedLoop {
   // Where the controller's state derivative goes when only its torque is wanted.
   double* scratch_dx() { return scratch_.data(); }
 
+  // Every entry finite: NaN and infinity, and only they, make v - v a NaN. Four partial sums
+  // keep the additions independent (the check runs at every right-hand side).
+  static bool all_finite(const State& v) {
+    double s[4] = {0, 0, 0, 0};
+    std::size_t i = 0;
+    for (; i + 4 <= v.size(); i += 4)
+      for (std::size_t k = 0; k < 4; ++k) s[k] += v[i + k] - v[i + k];
+    for (; i < v.size(); ++i) s[0] += v[i] - v[i];
+    return !std::isnan(s[0] + s[1] + s[2] + s[3]);
+  }
+
   // r(t) alone: what the reference model's right-hand side needs.
   void reference_inputs(double t) {
     if (traj_) return;  // a played trajectory has no reference-model states
@@ -317,6 +326,7 @@ class ClosedLoop {
   bool payload_applied_ = false;
   bool limited_ = false, frictional_ = false;  // any torque limit; any plant friction
   bool closed_form_ = false;                   // the model's forward_dynamics (else D, C, g, LLT)
+  bool discrete_ = false;                      // controller_->discrete(), asked once
   long rhs_count_ = 0, rhs_budget_ = 0;
 };
 
