@@ -370,6 +370,26 @@ void read_initial_standard_parameters(const Node& node, const SerialChain& chain
   }
 }
 
+// Eq. (16) keeps an estimate that starts within [a - delta, b + delta] inside it. One that starts
+// outside is drawn in slowly by the continuous law and clipped in at the first sample by the
+// discrete controllers, so the two do not start from the same estimate: a warning says so (an
+// error would refuse designs whose bounds are defaults, e.g. a chain's narrowed ones). Non-adapted
+// parameters are held where they start and are not checked.
+void warn_outside_projection(const Eigen::VectorXd& theta_hat0, const ProjectionSpec& pr,
+                             const Eigen::VectorXd& adapted, const std::string& where) {
+  if (pr.lower.size() != theta_hat0.size() || pr.delta.size() != theta_hat0.size()) return;
+  for (Eigen::Index i = 0; i < theta_hat0.size(); ++i) {
+    if (adapted.size() == theta_hat0.size() && adapted[i] == 0) continue;
+    const double lo = pr.lower[i] - pr.delta[i], hi = pr.upper[i] + pr.delta[i];
+    if (theta_hat0[i] >= lo && theta_hat0[i] <= hi) continue;
+    warn(where + ": theta_hat0[" + std::to_string(i) + "] = " + format_number(theta_hat0[i]) +
+         " lies outside the projection's reach [lower - delta, upper + delta] = [" + format_number(lo) + ", " +
+         format_number(hi) + "] (controller.projection): the continuous controller draws it in over time, a "
+         "discrete one clips it in at its first sample; widen the bounds or delta, or start inside them");
+    return;  // one warning names the first; the rest are alike
+  }
+}
+
 // The chain's MRAC starts from a theta_hat0 that some physical bodies have.
 void require_physical_lift(const SerialChain& chain, const BaseParameters& base, const Eigen::VectorXd& theta_hat0,
                            double margin, const std::string& path) {
@@ -856,6 +876,16 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
             "gives an initial estimate outside the physical set the projection keeps (theta1 theta2 - theta3^2 = " +
                 format_number(det) + ", theta2 = " + format_number(t[1]) + "; needs theta2 > 0 and theta1 theta2 - theta3^2 > "
                 "controller.projection.inertia_det_min = " + format_number(controller->mrac.projection.inertia_det_min) + ")");
+  }
+  if (controller && controller->type == "mrac")
+    warn_outside_projection(s.theta_hat0, controller->mrac.projection, controller->mrac.gamma,
+                              r.child_path(th ? "theta_hat0" : "theta_hat0_scale"));
+  if (controller && controller->type == "hajjir_schwartz") {
+    Eigen::VectorXd adapted = Eigen::VectorXd::Zero(s.theta_hat0.size());
+    for (int j : controller->hajjir_schwartz.adapted)
+      if (j < adapted.size()) adapted[j] = 1;
+    warn_outside_projection(s.theta_hat0, controller->hajjir_schwartz.projection, adapted,
+                              r.child_path(th ? "theta_hat0" : "theta_hat0_scale"));
   }
   if (auto pi = r.find("pi_hat0")) {
     require(physical, pi->path(), "is for a serial chain's MRAC with physically consistent estimates");

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "common/error.h"
 #include "test_util.h"
 
@@ -243,6 +245,31 @@ std::vector<std::string> warnings_of(const std::string& text) {
   }
   set_warning_sink(nullptr);
   return out;
+}
+
+// An initial estimate outside eq. (16)'s reach: the continuous law would draw it in slowly and a
+// discrete controller clip it at its first sample. A warning names the parameter and the reach;
+// inside the reach, and for parameters the baseline does not adapt, there is none.
+TEST(DesignPlausibility, AnInitialEstimateOutsideTheProjectionIsWarned) {
+  const std::string head = R"({"robot": {"model": "two_link_planar", "physical": {"masses": [10, 5], "lengths": [1, 1]}},
+    "reference_model": {"num": [25], "den": [1, 10, 25]},)";
+  const std::string mrac = R"("controller": {"type": "mrac", "lambda": 10, "l": 1, "observer": {"L1": 200, "L2": 10000},
+    "gamma": 0.1, "projection": {"bounds_scale": [0.8, 1.2], "delta": 0.05}},)";
+  auto w = warnings_of(head + mrac + R"("scenario": {"duration": 1, "reference": {"type": "step", "amplitude": 1}, "theta_hat0_scale": 0.6}})");
+  ASSERT_EQ(w.size(), 1u) << ::testing::PrintToString(w);
+  EXPECT_NE(w[0].find("scenario.theta_hat0_scale: theta_hat0[0] = "), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("outside the projection's reach"), std::string::npos) << w[0];
+  EXPECT_TRUE(warnings_of(head + mrac + R"("scenario": {"duration": 1, "reference": {"type": "step", "amplitude": 1}, "theta_hat0_scale": 0.85}})").empty());
+  // The baseline adapts theta3..theta5 only: theta1 and theta2 far outside are held, not warned.
+  nlohmann::json hs = nlohmann::json::parse(testing::read_text(testing::source_path("data/paper/hajjir_schwartz.json")));
+  hs["controller"]["projection"] = {{"bounds_scale", {0.8, 1.2}}, {"delta", 0.05}};
+  hs["scenario"].erase("theta_hat0_scale");
+  hs["scenario"]["theta_hat0"] = {1, 1, 2.5, 10, 2.5};
+  EXPECT_TRUE(warnings_of(hs.dump()).empty());
+  hs["scenario"]["theta_hat0"] = {1, 1, 1.0, 10, 2.5};
+  w = warnings_of(hs.dump());
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("theta_hat0[2] = 1"), std::string::npos) << w[0];
 }
 
 // Valid numbers in the wrong unit: a warning names the field and the likely mistake.
