@@ -650,7 +650,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
       } else if (s.integrator == "rk4") {
         // A discrete controller's segment is a sample period (or less): equal steps tile it, so
         // that rounding in t1 - t0 never adds a step of a few ulps (four right-hand sides).
-        const double h = loop.controller().discrete() ? (t1 - t0) / std::ceil((t1 - t0) / s.dt - 1e-9) : s.dt;
+        const double h = loop.controller().discrete() ? (t1 - t0) / std::max(1.0, std::ceil((t1 - t0) / s.dt - 1e-9)) : s.dt;
         odeint::integrate_times(boost::ref(rk4), std::ref(loop), x, times.begin(), times.end(), h, observer);
       } else {
         // integrate_times re-initializes the stepper at the segment start (no stale FSAL state).
