@@ -16,9 +16,9 @@ cd "$(dirname "$0")/.."
 CXX="${CXX:-g++}"
 JOBS="${SANITIZE_JOBS:-$(nproc)}"
 EXCLUDE="${SANITIZE_EXCLUDE-ReliabilityLong\.}"
-# Debug keeps assertions (Eigen index checks) on; -O1 keeps the run time bearable. -g1 (line
-# tables and function names: all a sanitizer's stack trace prints) instead of -g compiles the
-# Ceres-heavy sources about 4x faster (identify.cpp: 130 s against 34 s on this machine).
+# Debug keeps assertions (Eigen index checks) on; -O1 keeps the run time bearable. -g1: line
+# tables and function names, all a sanitizer's stack trace prints (no local variables). It did not
+# make the CI build measurably faster (1172 s against 1184 s with -g, docs/reliability.md).
 # Under AddressSanitizer Eigen switches to its own aligned allocator (Memory.h tests
 # __SANITIZE_ADDRESS__), while the Debian libceres.a that gets linked in was built with malloc:
 # one Eigen template instantiated both ways allocates in one and frees in the other (an ASan
