@@ -8,7 +8,7 @@ packages=(
   libceres-dev           # identification (mrac identify)
   nlohmann-json3-dev     # design files
   libgtest-dev           # tests
-  libboost-dev           # Boost.Odeint (header-only) for the simulator
+  libboost-dev           # Boost.Odeint and Boost.Random (header-only) for the simulator
   libcli11-dev           # command line
   libbenchmark-dev       # bench/
   gnuplot-nox            # plots (PNG and SVG, headless)
