@@ -4,6 +4,17 @@
 
 namespace mrac {
 
+namespace {
+// The angles' sines and cosines that regressor and forward_dynamics share, cos(q1 + q2 + o) from
+// the products rather than a third evaluation.
+struct Angles {
+  double s1, c1, s2, c2, c12;
+  Angles(const Eigen::VectorXd& q, double offset)
+      : s1(std::sin(q[0] + offset)), c1(std::cos(q[0] + offset)), s2(std::sin(q[1])), c2(std::cos(q[1])),
+        c12(c1 * c2 - s1 * s2) {}
+};
+}  // namespace
+
 void TwoLinkPlanar::mass_matrix(const Eigen::VectorXd& t, const Eigen::VectorXd& q,
                                 Eigen::Ref<Eigen::MatrixXd> D) const {
   const double c2 = std::cos(q[1]);
@@ -30,9 +41,8 @@ void TwoLinkPlanar::gravity(const Eigen::VectorXd& t, const Eigen::VectorXd& q,
 
 void TwoLinkPlanar::regressor(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                               const Eigen::VectorXd& a, Eigen::Ref<Eigen::MatrixXd> Y) const {
-  const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
-  const double c1 = std::cos(q[0] + offset_), s1 = std::sin(q[0] + offset_);
-  const double c12 = c1 * c2 - s1 * s2;  // cos(q1 + q2 + o), as in forward_dynamics
+  const Angles angles(q, offset_);
+  const double c2 = angles.c2, s2 = angles.s2, c1 = angles.c1, c12 = angles.c12;
   // Row 1: t1 a1 + t2 (a1 + a2) + t3 (c2 (2 a1 + a2) - s2 (2 q1' q2' + q2'^2)) + g (t4 c1 + t5 c12)
   Y(0, 0) = a[0];
   Y(0, 1) = a[0] + a[1];
@@ -49,9 +59,8 @@ void TwoLinkPlanar::regressor(const Eigen::VectorXd& q, const Eigen::VectorXd& q
 
 bool TwoLinkPlanar::forward_dynamics(const Eigen::VectorXd& t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                      const Eigen::VectorXd& tau, Eigen::Ref<Eigen::VectorXd> qdd) const {
-  const double s2 = std::sin(q[1]), c2 = std::cos(q[1]);
-  const double s1 = std::sin(q[0] + offset_), c1 = std::cos(q[0] + offset_);
-  const double c12 = c1 * c2 - s1 * s2;  // cos(q1 + q2 + o) without a third evaluation
+  const Angles angles(q, offset_);
+  const double s2 = angles.s2, c2 = angles.c2, c1 = angles.c1, c12 = angles.c12;
   const double h = t[2] * s2;
   // r = tau - C q' - g, C and g as in mass_matrix, coriolis and gravity above.
   const double r0 = tau[0] + h * (2 * qd[0] * qd[1] + qd[1] * qd[1]) - g0_ * (t[3] * c1 + t[4] * c12);

@@ -129,7 +129,8 @@ class ClosedLoop {
   void operator()(const State& x, State& dx, double t) {
     if (++rhs_count_ > rhs_budget_) throw Diverged{t, "integration stalled (step size collapsed): stiff or diverging"};
     evaluate(x.data(), dx.data(), t);
-    if (!all_finite(dx)) throw Diverged{t, "non-finite state derivative"};
+    if (!Eigen::Map<const Eigen::VectorXd>(dx.data(), static_cast<Eigen::Index>(dx.size())).allFinite())
+      throw Diverged{t, "non-finite state derivative"};
   }
 
   // Fills in_ and the torques at (x, t); writes dx when given.
@@ -245,17 +246,6 @@ class ClosedLoop {
   // Where the controller's state derivative goes when only its torque is wanted.
   double* scratch_dx() { return scratch_.data(); }
 
-  // Every entry finite: NaN and infinity, and only they, make v - v a NaN. Four partial sums
-  // keep the additions independent (the check runs at every right-hand side).
-  static bool all_finite(const State& v) {
-    double s[4] = {0, 0, 0, 0};
-    std::size_t i = 0;
-    for (; i + 4 <= v.size(); i += 4)
-      for (std::size_t k = 0; k < 4; ++k) s[k] += v[i + k] - v[i + k];
-    for (; i < v.size(); ++i) s[0] += v[i] - v[i];
-    return !std::isnan(s[0] + s[1] + s[2] + s[3]);
-  }
-
   // r(t) alone: what the reference model's right-hand side needs.
   void reference_inputs(double t) {
     if (traj_) return;  // a played trajectory has no reference-model states
@@ -268,10 +258,10 @@ class ClosedLoop {
       in_.r = in_.qd;  // logged as r (same size: no allocation)
       return;
     }
+    reference_inputs(t);
     for (int i = 0; i < n_; ++i) {
       const ReferenceModel& rm = refs_[static_cast<std::size_t>(i)];
       const double* z = x + 2 * n_ + ref_offset_[static_cast<std::size_t>(i)];
-      in_.r[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], t, segment_mid_);
       double qd = 0, qd_dot = 0, qd_ddot = rm.c2b * in_.r[i];
       for (int k = 0; k < rm.order; ++k) {
         qd += rm.c0[k] * z[k];
