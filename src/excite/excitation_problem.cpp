@@ -436,4 +436,17 @@ Information ExcitationProblem::information(const SampledTrajectory& s, double sa
   return info;
 }
 
+Eigen::VectorXd ExcitationProblem::viscous_std_floor(double samples) const {
+  Eigen::VectorXd floor = Eigen::VectorXd::Constant(n_, std::numeric_limits<double>::quiet_NaN());
+  for (int j = 0; j < n_; ++j) {
+    if (layout_.viscous[static_cast<std::size_t>(j)] < 0) continue;
+    const double V = spec_.limits.qdot[j];
+    // The viscous column's residual against the others is at most its distance to (V/2) times
+    // the Coulomb column, which is at most B per sample for |qdot| <= V.
+    const double B = layout_.coulomb[static_cast<std::size_t>(j)] >= 0 ? V * (1 - identify_.friction.sign(V) / 2) : V;
+    floor[j] = spec_.torque_noise[j] / (std::sqrt(samples) * B);
+  }
+  return floor;
+}
+
 }  // namespace mrac::excite

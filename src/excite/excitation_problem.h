@@ -92,6 +92,13 @@ class ExcitationProblem {
   // and excitation analysis (the oracle path: QR and SVD, no normal equations).
   // `samples`: how many log samples the std prediction assumes (rows of s are scaled to it).
   Information information(const SampledTrajectory& s, double samples) const;
+  // Per joint, a floor under the predicted std of viscous[j] [N m s/rad] that no trajectory
+  // within |qdot_j| <= limits.qdot[j] can go below with `samples` samples, whatever its shape
+  // and whatever else is identified: sigma_j / (sqrt(samples) B_j), where B_j = V_j (1 - s(V_j)/2)
+  // (about V_j / 2) when Coulomb friction is identified on joint j with smooth sign s, and V_j
+  // when it is not (docs/theory.md, "A floor under the viscous friction's std"). NaN where
+  // viscous[j] is not identified.
+  Eigen::VectorXd viscous_std_floor(double samples) const;
 
   // Threads an evaluation uses (spec.threads, or the machine's cores).
   int threads() const { return threads_; }

@@ -167,6 +167,7 @@ ExcitationResult design_excitation(const ExcitationProblem& problem, const Excit
 
   const double samples = spec.sample_rate * spec.period * spec.periods;
   result.designed = problem.information(sample(problem.series(), spec.q0, result.coefficients, period_times), samples);
+  result.viscous_std_floor = problem.viscous_std_floor(samples);
   const Eigen::MatrixXd start_final = problem.finalize(result.random.best_coefficients, period_times);
   result.start = problem.information(sample(problem.series(), spec.q0, start_final, period_times), samples);
 

@@ -33,6 +33,7 @@ struct ExcitationResult {
   SampledTrajectory trajectory;     // at sample_rate over all periods, t = 0 .. periods x period
   Eigen::MatrixXd torque;           // predicted along it [N m]
   Information designed, start;      // over one period at sample_rate, samples = rate x period x periods
+  Eigen::VectorXd viscous_std_floor;  // per joint, for the designed samples (ExcitationProblem::viscous_std_floor)
   CandidateValue designed_value;    // on the optimization grid
   LimitReport limits;               // of trajectory
   RandomBaseline random;

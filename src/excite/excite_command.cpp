@@ -86,6 +86,7 @@ std::string result_json(const Design& design, const ExciteSpec& spec, const exci
       {"parameters", p.layout().names},
       {"joints", joints},
       {"designed", information_json(r.designed, p.layout().names)},
+      {"viscous_std_floor", vec(r.viscous_std_floor)},
       {"start", information_json(r.start, p.layout().names)},
       {"random", {{"candidates", r.random.candidates}, {"best_condition_number", number(r.random.best_condition)},
                   {"median_condition_number", number(r.random.median_condition)}}},
@@ -105,6 +106,28 @@ std::string fmt(double x, int digits = 4) {
   std::ostringstream os;
   os << std::setprecision(digits) << x;
   return os.str();
+}
+
+// What no trajectory within the velocity limits can beat, so that a user asks for a longer run
+// (or a faster one) instead of more optimization.
+void viscous_floor(std::ostringstream& md, const excite::ExcitationProblem& p, const ExcitationResult& r) {
+  const std::vector<int>& column = p.layout().viscous;
+  if ((r.viscous_std_floor.array() != r.viscous_std_floor.array()).all()) return;  // no viscous friction identified
+  md << "\nFloor: with " << fmt(r.designed.samples, 6) << " samples within the qdot limits, no trajectory can "
+        "predict a smaller viscous std than";
+  const char* separator = "";
+  for (int j = 0; j < p.joints(); ++j) {
+    if (column[static_cast<std::size_t>(j)] < 0) continue;
+    const Eigen::Index k = column[static_cast<std::size_t>(j)];
+    md << separator << " viscous[" << j << "] " << fmt(r.viscous_std_floor[j], 3) << " (designed "
+       << fmt(r.designed.predicted_std[k] / r.viscous_std_floor[j], 3) << "x it";
+    for (const auto& l : r.logs) md << ", log " << l.name << " " << fmt(l.information.predicted_std[k] / r.viscous_std_floor[j], 3) << "x";
+    md << ")";
+    separator = ";";
+  }
+  md << ". Whatever the motion, the viscous column's part that the other columns cannot explain is at most "
+        "qdot_max per sample, and about qdot_max / 2 when Coulomb friction is identified too (docs/theory.md, "
+        "\"A floor under the viscous friction's std\"): below the floor only more samples help.\n";
 }
 
 std::string report(const Design& design, const ExciteSpec& spec, const excite::ExcitationProblem& p,
@@ -141,7 +164,9 @@ std::string report(const Design& design, const ExciteSpec& spec, const excite::E
     const double ref = r.logs.empty() ? r.start.predicted_std[k] : r.logs.front().information.predicted_std[k];
     md << " " << fmt(r.designed.predicted_std[k], 3) << " | " << fmt(ref / r.designed.predicted_std[k], 3) << " |\n";
   }
-  md << "\nratio: " << (r.logs.empty() ? "best random" : "first log") << " / designed.\n\n## Limits and margins\n\n"
+  md << "\nratio: " << (r.logs.empty() ? "best random" : "first log") << " / designed.\n";
+  viscous_floor(md, p, r);
+  md << "\n## Limits and margins\n\n"
      << "| joint | q range [rad] | limits | max abs(qdot) / limit | max abs(qddot) / limit | max abs(tau) / limit [N m] |\n"
      << "|---|---|---|---|---|---|\n";
   const auto& L = spec.limits;

@@ -46,9 +46,19 @@ TEST(ExciteClosingLoop, DesignedMotionSeparatesFrictionWhereTrajectory02DoesNot)
   // (the same pre-processing, regression and SVD): equal to rounding.
   const double log_condition = ex["logs"][0]["information"]["condition_number"].get<double>();
   EXPECT_NEAR(log_condition / real["condition_number"].get<double>(), 1, 1e-12);
-  // The target: at least 3x lower (measured 2.11 against 11.2).
+  // The target: at least 3x lower (measured 2.09 against 11.2).
   EXPECT_LT(ex["designed"]["condition_number"].get<double>(), log_condition / 3);
   EXPECT_TRUE(ex["limits"]["feasible"].get<bool>());
+  // The other target, every friction std 3x below trajectory_02's, is out of reach for
+  // viscous friction: no motion within these velocity limits and this many samples predicts less
+  // than the floor (Excite.NoTrajectoryGoesBelowTheViscousStdFloorAndTwoSpeedsReachIt), and
+  // trajectory_02's std is only 2.35 / 2.02 times the floor (docs/excitation.md).
+  for (int j = 0; j < 2; ++j) {
+    const std::string name = "viscous[" + std::to_string(j) + "]";
+    const double floor = ex["viscous_std_floor"][j].get<double>();
+    EXPECT_GE(ex["designed"]["predicted_std"][name].get<double>(), floor) << name;
+    EXPECT_LT(ex["logs"][0]["information"]["predicted_std"][name].get<double>(), 3 * floor) << name;
+  }
 
   // Achieved errors against the plant's true parameters (the design's robot section).
   const json design = load(E + "excite_double_pendulum.json");

@@ -139,6 +139,63 @@ TEST(Excite, PredictedStdMatchesMonteCarloWeightedLeastSquares) {
   }
 }
 
+// The floor under the viscous std (docs/theory.md, "A floor under the viscous friction's std").
+// It is a bound: no trajectory within the qdot limits goes below it, here 50 random feasible
+// ones. It is tight: a motion whose |qdot| is V on half the samples and eps << V on the other
+// half, in random directions, with random q and qdd for the other columns, comes within
+// V / (V - eps) of it (the best multiple of the Coulomb column is then (V + eps) / 2, not V / 2),
+// plus the p / N that ten random columns take from the residual.
+excite::SampledTrajectory two_speed_motion(const Eigen::Vector2d& V, double eps, bool always_fast, int rows) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  excite::SampledTrajectory s;
+  s.t = Eigen::VectorXd::LinSpaced(rows, 0, 0.005 * (rows - 1));
+  s.q.resize(rows, 2);
+  s.qd.resize(rows, 2);
+  s.qdd.resize(rows, 2);
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < 2; ++j) {
+      s.q(i, j) = u(rng);
+      s.qd(i, j) = (u(rng) < 0 ? -1 : 1) * (always_fast || i % 2 == 0 ? V[j] : eps);
+      s.qdd(i, j) = 20 * u(rng);
+    }
+  return s;
+}
+
+TEST(Excite, NoTrajectoryGoesBelowTheViscousStdFloorAndTwoSpeedsReachIt) {
+  Case s(two_link_design());
+  const ExcitationProblem p(s.design, s.spec, s.id);
+  const Eigen::Vector2d V = s.spec.limits.qdot;
+  const double samples = 1000;
+  const Eigen::VectorXd floor = p.viscous_std_floor(samples);
+  for (int j = 0; j < 2; ++j)  // tanh(V / 0.01) is 1 in double: B = V / 2 exactly
+    EXPECT_DOUBLE_EQ(floor[j], s.spec.torque_noise[j] / (std::sqrt(samples) * V[j] / 2));
+  for (unsigned seed = 0; seed < 50; ++seed) {
+    const Eigen::MatrixXd C = p.kinematic_scaled(p.coefficients(random_z(p, seed)), p.grid());
+    const excite::Information info = p.information(excite::sample(p.series(), s.spec.q0, C, p.grid()), samples);
+    for (int j = 0; j < 2; ++j) EXPECT_GE(info.predicted_std[p.layout().viscous[j]], floor[j]) << "seed " << seed;
+  }
+  const double eps = 0.05;  // rad/s: 5 velocity scales, tanh(5) = 1 - 9e-5
+  const excite::Information two = p.information(two_speed_motion(V, eps, false, 4000), samples);
+  for (int j = 0; j < 2; ++j) {
+    const double ratio = two.predicted_std[p.layout().viscous[j]] / floor[j];
+    EXPECT_GE(ratio, 1);
+    EXPECT_LT(ratio, V[j] / (V[j] - eps) * (1 + 0.01)) << "joint " << j + 1;  // 10 columns / 4000 rows: 0.25 %
+  }
+  // Without Coulomb friction the floor is sigma / (sqrt(N) V), reached by |qdot| = V throughout.
+  Case nc(two_link_design());
+  nc.id.friction.coulomb = {false, false};
+  const ExcitationProblem q(nc.design, nc.spec, nc.id);
+  const Eigen::VectorXd plain = q.viscous_std_floor(samples);
+  const excite::Information fast = q.information(two_speed_motion(V, eps, true, 4000), samples);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_DOUBLE_EQ(plain[j], s.spec.torque_noise[j] / (std::sqrt(samples) * V[j]));
+    const double ratio = fast.predicted_std[q.layout().viscous[j]] / plain[j];
+    EXPECT_GE(ratio, 1);
+    EXPECT_LT(ratio, 1.01) << "joint " << j + 1;
+  }
+}
+
 TEST(Excite, DesignedTrajectoryIsFeasibleRestsAtBothEndsAndBeatsRandom) {
   Case s(two_link_design("", R"(, "torque": [9, 3])"));
   const excite::ExcitationResult r = excite::design_excitation(s.design, s.spec, s.id);
