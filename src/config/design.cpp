@@ -10,6 +10,7 @@
 
 #include "common/error.h"
 #include "config/chain_section.h"
+#include "config/design_document.h"
 #include "config/json_reader.h"
 #include "io/csv.h"
 #include "robot/chain_model.h"
@@ -993,7 +994,10 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
 }  // namespace
 
 Design parse_design(const std::string& text, const std::string& source, const std::string& directory) {
-  const Json document = config::parse_json_text(text, source);
+  return parse_design_document(config::parse_json_text(text, source), source, directory);
+}
+
+Design parse_design_document(const nlohmann::json& document, const std::string& source, const std::string& directory) {
   Json effective = document;
   Design d;
   d.source = source;

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "common/error.h"
+#include "config/design_document.h"
 
 namespace mrac {
 
@@ -89,9 +90,19 @@ double read_value(const Json& target, const std::string& where) {
 
 }  // namespace
 
+struct TuneProblem::Documents {
+  Json full;       // the effective design
+  Json simulated;  // the same without its tune section, which a run does not read
+};
+
 TuneProblem::TuneProblem(const Design& design, TuneSpec spec)
-    : base_json_(design.effective_json), source_(design.source), directory_(design.directory), spec_(std::move(spec)) {
-  Json base = Json::parse(base_json_);
+    : source_(design.source), directory_(design.directory), spec_(std::move(spec)) {
+  auto documents = std::make_shared<Documents>();
+  documents->full = Json::parse(design.effective_json);
+  documents->simulated = documents->full;
+  documents->simulated.erase("tune");
+  documents_ = documents;
+  Json base = documents_->full;
   for (std::size_t i = 0; i < spec_.variables.size(); ++i) {
     TuneVariable& v = spec_.variables[i];
     const std::string where = source_ + ": tune.variables[" + std::to_string(i) + "].path";
@@ -109,7 +120,7 @@ TuneProblem::TuneProblem(const Design& design, TuneSpec spec)
       std::vector<double> y = x;
       y[i] = bound;
       try {
-        validate_simulation(parse_design(design_text(y), source_, directory_));
+        validate_simulation(design_for(y, "{}"));
       } catch (const InputError& e) {
         fail(source_ + ": tune.variables[" + std::to_string(i) + "]",
              "at its bound " + format_number(bound) + " the design is invalid: " + e.what());
@@ -119,7 +130,7 @@ TuneProblem::TuneProblem(const Design& design, TuneSpec spec)
   for (const auto* set : {&spec_.scenarios, &spec_.held_out})
     for (const auto& sc : *set) {
       try {
-        validate_simulation(parse_design(design_text(x, sc.patch_json), source_, directory_));
+        validate_simulation(design_for(x, sc.patch_json));
       } catch (const InputError& e) {
         fail(source_ + ": tune scenario \"" + sc.name + "\"", std::string("its patched scenario is invalid: ") + e.what());
       }
@@ -156,14 +167,27 @@ std::vector<double> TuneProblem::to_unit(const std::vector<double>& x) const {
   return u;
 }
 
-std::string TuneProblem::design_text(const std::vector<double>& x, const std::string& scenario_patch) const {
-  Json doc = Json::parse(base_json_);
+namespace {
+
+// Variables first, then the scenario's patch (which wins where both set a value).
+Json patched(Json doc, const TuneSpec& spec, const std::string& source, const std::vector<double>& x,
+             const std::string& scenario_patch) {
   for (std::size_t i = 0; i < x.size(); ++i) {
-    const std::string where = source_ + ": tune.variables[" + std::to_string(i) + "].path";
-    set_value(locate(doc, parse_path(spec_.variables[i].path, where), where), x[i]);
+    const std::string where = source + ": tune.variables[" + std::to_string(i) + "].path";
+    set_value(locate(doc, parse_path(spec.variables[i].path, where), where), x[i]);
   }
   if (scenario_patch != "{}") doc["scenario"].merge_patch(Json::parse(scenario_patch));
-  return doc.dump(2);
+  return doc;
+}
+
+}  // namespace
+
+std::string TuneProblem::design_text(const std::vector<double>& x, const std::string& scenario_patch) const {
+  return patched(documents_->full, spec_, source_, x, scenario_patch).dump(2);
+}
+
+Design TuneProblem::design_for(const std::vector<double>& x, const std::string& scenario_patch) const {
+  return parse_design_document(patched(documents_->simulated, spec_, source_, x, scenario_patch), source_, directory_);
 }
 
 double TuneProblem::scenario_cost(const Design& design, const SimulationResult& r) const {
@@ -204,7 +228,7 @@ Evaluation TuneProblem::evaluate(const std::vector<double>& x, const std::vector
   auto worker = [&] {
     for (std::size_t k = next++; k < set.size(); k = next++) {
       try {
-        const Design d = parse_design(design_text(x, set[k].patch_json), source_, directory_);
+        const Design d = design_for(x, set[k].patch_json);
         ScenarioOutcome& o = ev.scenarios[k];
         o.name = set[k].name;
         o.weight = set[k].weight;

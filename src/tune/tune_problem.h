@@ -3,6 +3,7 @@
 // and keeps no state between calls, so candidates can be evaluated concurrently too.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,9 +44,13 @@ class TuneProblem {
   double scenario_cost(const Design& design, const SimulationResult& r) const;
 
  private:
-  std::string base_json_;  // the design's effective JSON
+  struct Documents;  // the design's effective JSON, parsed once (tune_problem.cpp)
+  std::shared_ptr<const Documents> documents_;
   std::string source_, directory_;
   TuneSpec spec_;
+  // The design with the variables set to x and the scenario patched, as a simulation reads it:
+  // parsed from the JSON in memory, without writing and reading text.
+  Design design_for(const std::vector<double>& x, const std::string& scenario_patch) const;
 };
 
 }  // namespace mrac
