@@ -8,6 +8,7 @@
 #   bash scripts/fuzz.sh                     # both targets, 60 s each
 #   FUZZ_SECONDS=600 bash scripts/fuzz.sh    # longer
 #   FUZZ_TARGETS=fuzz_csv bash scripts/fuzz.sh
+#   FUZZ_BUILD_DIR=build/asan bash scripts/fuzz.sh   # the targets scripts/sanitize.sh built with clang
 #   build/fuzz/fuzz/fuzz_design build/fuzz/artifacts/crash-...   # replay one input
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,16 +16,26 @@ SECONDS_EACH="${FUZZ_SECONDS:-60}"
 TARGETS="${FUZZ_TARGETS:-fuzz_design fuzz_csv}"
 JOBS="${FUZZ_BUILD_JOBS:-$(nproc)}"
 CXX="${FUZZ_CXX:-clang++-14}"
-B=build/fuzz
+B="${FUZZ_BUILD_DIR:-build/fuzz}"
+prebuilt=1
+for t in $TARGETS; do [ -x "$B/fuzz/$t" ] || prebuilt=0; done
+if [ -n "${FUZZ_BUILD_DIR:-}" ] && [ $prebuilt = 0 ]; then
+  echo "fuzz: $B has no built $TARGETS (scripts/sanitize.sh builds them with clang); building build/fuzz" >&2
+  B=build/fuzz
+fi
 # The library is instrumented for coverage (fuzzer-no-link) and checked by ASan and UBSan; the
 # targets add -fsanitize=fuzzer (fuzz/CMakeLists.txt).
 # EIGEN_MALLOC_ALREADY_ALIGNED: as in scripts/sanitize.sh (Eigen's allocator under ASan against
 # the Debian Ceres library's).
 FLAGS="-gline-tables-only -O1 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
-cmake -S . -B "$B" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="" -DCMAKE_CXX_COMPILER="$CXX" \
-  -DCMAKE_CXX_FLAGS="$FLAGS" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DMRAC_BUILD_FUZZ=ON -DMRAC_BUILD_TESTS=OFF -DMRAC_BUILD_BENCH=OFF >/dev/null
-cmake --build "$B" -j "$JOBS" --target $TARGETS
+if [ "$B" = build/fuzz ]; then
+  cmake -S . -B "$B" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="" -DCMAKE_CXX_COMPILER="$CXX" \
+    -DCMAKE_CXX_FLAGS="$FLAGS" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+    -DMRAC_BUILD_FUZZ=ON -DMRAC_BUILD_TESTS=OFF -DMRAC_BUILD_BENCH=OFF >/dev/null
+  cmake --build "$B" -j "$JOBS" --target $TARGETS
+else
+  echo "fuzz: using the targets built in $B" >&2
+fi
 
 # Seed corpora (regenerated each time; what the fuzzer finds goes to corpus/<target>/found).
 rm -rf "$B/seeds" && mkdir -p "$B/seeds/fuzz_design" "$B/seeds/fuzz_csv" "$B/artifacts"
