@@ -28,20 +28,44 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   std::filesystem::rename(tmp, path);
 }
 
-void check_output_folder(const std::string& path, const std::string& option) {
-  if (path.empty()) fail(option, "must name an output folder (got an empty path)");
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (std::filesystem::exists(status) && !std::filesystem::is_directory(status))
-    fail(option, "\"" + path + "\" exists and is not a folder; it will not be replaced");
-}
-
 namespace {
 // "runs/a/" -> "runs/a": the folder itself, so that its name and parent are what they seem.
 std::filesystem::path without_trailing_separators(std::filesystem::path p) {
   while (!p.empty() && p.filename().empty() && p.has_parent_path() && p.parent_path() != p) p = p.parent_path();
   return p;
 }
+
+// The staging folder goes beside the result, in its parent, which is created if missing: the
+// nearest folder that exists on the way there must accept a new entry. It is probed by creating
+// and removing an entry, because permission bits do not tell (root passes them even where mkdir
+// fails, as under /proc) and a read-only file system does not show in them.
+void check_writable_parent(const std::filesystem::path& target, const std::string& option) {
+  std::filesystem::path folder = target.parent_path();
+  if (folder.empty()) folder = ".";
+  std::error_code ec;
+  while (!std::filesystem::exists(folder, ec) && folder.has_parent_path() && folder.parent_path() != folder)
+    folder = folder.parent_path();
+  if (std::filesystem::exists(folder, ec) && !std::filesystem::is_directory(folder, ec))
+    fail(option, "cannot write into \"" + target.string() + "\": \"" + folder.string() + "\" is a file, not a folder");
+  const std::filesystem::path probe = folder / (".mrac-probe" + unique_suffix());
+  if (!std::filesystem::create_directory(probe, ec) || ec)
+    fail(option, "cannot write into \"" + target.string() + "\": the folder \"" + folder.string() +
+                     "\" does not accept new entries (" + (ec ? ec.message() : std::string("it exists already")) +
+                     "); choose a writable folder");
+  std::filesystem::remove(probe, ec);
+}
+}  // namespace
+
+void check_output_folder(const std::string& path, const std::string& option) {
+  if (path.empty()) fail(option, "must name an output folder (got an empty path)");
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (std::filesystem::exists(status) && !std::filesystem::is_directory(status))
+    fail(option, "\"" + path + "\" exists and is not a folder; it will not be replaced");
+  check_writable_parent(without_trailing_separators(path), option);
+}
+
+namespace {
 
 // A run killed by a signal leaves its staging folder ".<name>.tmp-<pid>-<n>" (or, killed inside
 // commit(), the previous result "<name>.tmp-<pid>-<n>") behind. Removed by the next run into the

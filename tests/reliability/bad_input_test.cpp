@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "common/error.h"
 #include "config/design.h"
 #include "io/csv.h"
@@ -234,6 +236,24 @@ TEST(ReliabilityBadInputGenerated, EmptyOutIsAUsageError) {
                            " simulate " + shell_quote(reliability::repo_path("data/paper/mrac.json")) + " --out ''");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_TRUE(list_dir(dir).empty());
+}
+
+// An `--out` that cannot be written (under a file, or where the file system takes no new entry)
+// used to run the whole simulation and then fail as an internal error (status 1). It is refused
+// before the run with status 2, naming --out and the folder, and leaves nothing behind.
+TEST(ReliabilityBadInputGenerated, UnwritableOutIsRefusedBeforeTheRun) {
+  const std::string dir = testing::temp_dir("out_unwritable");
+  testing::write_text(dir + "/file", "x");
+  std::vector<std::string> outs{dir + "/file/run", dir + "/file/a/b/"};
+  if (fs::exists("/proc/self")) outs.push_back("/proc/mrac-test-" + std::to_string(::getpid()) + "/run");
+  for (const std::string& out : outs) {
+    const auto r = run_shell(shell_quote(reliability::mrac_binary()) + " simulate " +
+                             shell_quote(reliability::repo_path("data/paper/mrac.json")) + " --out " + shell_quote(out));
+    EXPECT_EQ(r.status, 2) << out << "\n" << r.err;
+    EXPECT_NE(r.err.find("mrac: error: --out: cannot write into"), std::string::npos) << r.err;
+    EXPECT_EQ(r.out, "") << "the run went ahead: " << out;
+  }
+  EXPECT_EQ(list_dir(dir), std::vector<std::string>{"file"});
 }
 
 // Usage errors (CLI11) are one line in the "mrac: error: ..." form of every other message.
