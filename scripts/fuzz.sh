@@ -16,12 +16,15 @@ SECONDS_EACH="${FUZZ_SECONDS:-60}"
 TARGETS="${FUZZ_TARGETS:-fuzz_design fuzz_csv}"
 JOBS="${FUZZ_BUILD_JOBS:-$(nproc)}"
 CXX="${FUZZ_CXX:-clang++-14}"
-B="${FUZZ_BUILD_DIR:-build/fuzz}"
-prebuilt=1
-for t in $TARGETS; do [ -x "$B/fuzz/$t" ] || prebuilt=0; done
-if [ -n "${FUZZ_BUILD_DIR:-}" ] && [ $prebuilt = 0 ]; then
-  echo "fuzz: $B has no built $TARGETS (scripts/sanitize.sh builds them with clang); building build/fuzz" >&2
-  B=build/fuzz
+B=build/fuzz
+if [ -n "${FUZZ_BUILD_DIR:-}" ]; then
+  B="$FUZZ_BUILD_DIR"
+  for t in $TARGETS; do
+    [ -x "$B/fuzz/$t" ] && continue
+    echo "fuzz: $B has no built $t (scripts/sanitize.sh builds it with clang); building build/fuzz" >&2
+    B=build/fuzz
+    break
+  done
 fi
 # The library is instrumented for coverage (fuzzer-no-link) and checked by ASan and UBSan; the
 # targets add -fsanitize=fuzzer (fuzz/CMakeLists.txt).

@@ -112,7 +112,7 @@ std::string fmt(double x, int digits = 4) {
 // (or a faster one) instead of more optimization.
 void viscous_floor(std::ostringstream& md, const excite::ExcitationProblem& p, const ExcitationResult& r) {
   const std::vector<int>& column = p.layout().viscous;
-  if ((r.viscous_std_floor.array() != r.viscous_std_floor.array()).all()) return;  // no viscous friction identified
+  if (r.viscous_std_floor.array().isNaN().all()) return;  // no viscous friction identified
   md << "\nFloor: with " << fmt(r.designed.samples, 6) << " samples within the qdot limits, no trajectory can "
         "predict a smaller viscous std than";
   const char* separator = "";
