@@ -72,8 +72,14 @@ class ClosedLoop {
                               d.source + ": " + d.reference_model_paths.at(static_cast<std::size_t>(i))));
       ref_offset_.push_back(ref_states_);
       ref_states_ += refs_.back().order;
+      for (int k = 0; k < refs_.back().order; ++k) ref_a_.push_back(refs_.back().a[k]);
     }
     ctrl_offset_ = 2 * n_ + ref_states_;
+    r_segment_.setZero(n_);
+    for (int i = 0; i < n_ && !traj_; ++i) {
+      const SignalKind k = s_.reference[static_cast<std::size_t>(i)].kind;
+      piecewise_constant_.push_back(k == SignalKind::step || k == SignalKind::steps || k == SignalKind::square);
+    }
     // A discrete controller's state changes at samples only: it is kept out of the integrated
     // state, so that between samples only the plant (and the reference model) is integrated.
     if (controller_->discrete()) discrete_state_.assign(static_cast<std::size_t>(controller_->num_states()), 0.0);
@@ -118,6 +124,13 @@ class ClosedLoop {
   // values are frozen for the segment.
   void begin_segment(const State& x, double t0, double t1) {
     segment_mid_ = 0.5 * (t0 + t1);
+    // A step, steps or square signal is constant on a segment's inside (its jumps are
+    // boundaries): evaluated once here, at the segment's middle, as evaluate_signal would at
+    // every t inside.
+    if (!traj_)
+      for (int i = 0; i < n_; ++i)
+        if (piecewise_constant_[static_cast<std::size_t>(i)])
+          r_segment_[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], segment_mid_, segment_mid_);
     if (s_.payload_time >= 0 && t0 >= s_.payload_time && !payload_applied_) {
       theta_plant_ = d_.robot.theta + s_.payload_delta_theta;
       payload_applied_ = true;
@@ -144,8 +157,12 @@ class ClosedLoop {
       // A discrete controller's torque is held (u_applied_, set by hold()) and its inputs are set
       // at samples (sample()): a right-hand side needs only r, for the reference model's states,
       // and the plant; an output needs the reference model's outputs.
-      if (dx) reference_inputs(t);
-      else reference_outputs(x, t);
+      if (dx) {
+        reference_inputs(t);
+        outputs_at_ = std::numeric_limits<double>::quiet_NaN();  // in_.r is r(t) now
+      } else if (t != outputs_at_) {  // else sample() has just set them, at this x and t
+        reference_outputs(x, t);
+      }
     } else {
       reference_outputs(x, t);
       in_.qdot = qdot_;
@@ -212,6 +229,7 @@ class ClosedLoop {
     }
     // Torque computed from the new sample, held until the next one (zero-order hold).
     reference_outputs(x.data(), t);
+    outputs_at_ = t;
     in_.t = t;
     in_.q = y_held_;
     for (int i = 0; i < n_; ++i) in_.qdot[i] = x[static_cast<std::size_t>(n_ + i)];
@@ -249,7 +267,10 @@ class ClosedLoop {
   // r(t) alone: what the reference model's right-hand side needs.
   void reference_inputs(double t) {
     if (traj_) return;  // a played trajectory has no reference-model states
-    for (int i = 0; i < n_; ++i) in_.r[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], t, segment_mid_);
+    for (int i = 0; i < n_; ++i)
+      in_.r[i] = piecewise_constant_[static_cast<std::size_t>(i)]
+                     ? r_segment_[i]
+                     : evaluate_signal(s_.reference[static_cast<std::size_t>(i)], t, segment_mid_);
   }
 
   void reference_outputs(const double* x, double t) {
@@ -274,14 +295,19 @@ class ClosedLoop {
     }
   }
 
+  // Controllable canonical form: z_k' = z_{k+1}, z_{m-1}' = r - a . z; the joints' states are
+  // consecutive in x, in joint order.
   void reference_derivatives(const double* x, double* dx) const {
+    const double* a = ref_a_.data();
+    int base = 2 * n_;
     for (std::size_t i = 0; i < refs_.size(); ++i) {
-      const ReferenceModel& rm = refs_[i];
-      const int base = 2 * n_ + ref_offset_[i];
+      const int m = refs_[i].order;
       double feedback = 0;
-      for (int k = 0; k < rm.order; ++k) feedback += rm.a[k] * x[base + k];
-      for (int k = 0; k + 1 < rm.order; ++k) dx[base + k] = x[base + k + 1];
-      dx[base + rm.order - 1] = in_.r[static_cast<Eigen::Index>(i)] - feedback;
+      for (int k = 0; k < m; ++k) feedback += a[k] * x[base + k];
+      for (int k = 0; k + 1 < m; ++k) dx[base + k] = x[base + k + 1];
+      dx[base + m - 1] = in_.r[static_cast<Eigen::Index>(i)] - feedback;
+      a += m;
+      base += m;
     }
   }
 
@@ -299,6 +325,9 @@ class ClosedLoop {
   const TrajectorySpec* traj_ = nullptr;  // scenario.trajectory, or null: q_d = W_m r
   std::vector<ReferenceModel> refs_;
   std::vector<int> ref_offset_;
+  std::vector<double> ref_a_;               // every joint's a0..a_{m-1}, in joint order
+  std::vector<char> piecewise_constant_;    // joint i's r is constant inside a segment
+  Eigen::VectorXd r_segment_;               // those r on the current segment
   ControlInput in_;
   // u_held_: applied between boundaries (before saturation); u_computed_: from the latest sample.
   Eigen::VectorXd u_, u_applied_, u_held_, u_computed_, y_held_, q_, qdot_, rhs_, g_, vel_, theta_plant_;
@@ -313,6 +342,7 @@ class ClosedLoop {
   // same sequence with every standard library (std's algorithm is the library's choice).
   boost::random::normal_distribution<double> unit_normal_;
   double segment_mid_ = 0;
+  double outputs_at_ = std::numeric_limits<double>::quiet_NaN();  // in_'s q_d, r are at this t
   bool payload_applied_ = false;
   bool limited_ = false, frictional_ = false;  // any torque limit; any plant friction
   bool closed_form_ = false;                   // the model's forward_dynamics (else D, C, g, LLT)
@@ -351,19 +381,21 @@ void integrate_dense_projected(DenseStepper& st, ClosedLoop& loop, State& x, con
   }
 }
 
-// The same for the fixed-step RK4: steps of dt, shortened to land on each time.
-template <class Observer>
-void integrate_fixed_projected(odeint::runge_kutta4<State>& st, ClosedLoop& loop, State& x,
-                               const std::vector<double>& times, double dt, Observer& observer) {
-  loop.project(x);
+// The same for the fixed-step RK4: steps of dt, shortened to land on each time. Without the
+// projection these are odeint's integrate_times steps exactly (the same dt, the same times), with
+// less bookkeeping per call: a sampled run calls it once per sample.
+template <bool Project, class Observer>
+void integrate_fixed(odeint::runge_kutta4<State>& st, ClosedLoop& loop, State& x, const std::vector<double>& times,
+                     double dt, Observer& observer) {
+  if (Project) loop.project(x);
   double t = times.front();
   observer(x, t);
   for (std::size_t i = 1; i < times.size(); ++i) {
-    while (t < times[i] && !(times[i] - t <= std::numeric_limits<double>::epsilon())) {
+    while (times[i] - t > std::numeric_limits<double>::epsilon()) {
       const double h = std::min(dt, times[i] - t);
       st.do_step(std::ref(loop), x, t, h);
       t += h;
-      loop.project(x);
+      if (Project) loop.project(x);
     }
     observer(x, times[i]);
   }
@@ -378,12 +410,23 @@ std::vector<double> segment_boundaries(const ScenarioSpec& s) {
   if (s.trajectory)
     for (double t : trajectory_breakpoints(*s.trajectory, s.duration)) b.push_back(t);
   if (s.payload_time > 0 && s.payload_time < s.duration) b.push_back(s.payload_time);
-  if (s.sampling_period > 0)
+  // The signals' breakpoints sorted, then merged with the samples and the delayed instants, each
+  // ascending already: a sort of the few, not of the ten thousand samples of a sampled run.
+  std::sort(b.begin(), b.end());
+  const auto merge_from = [&b](std::size_t start) {
+    std::inplace_merge(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(start), b.end());
+  };
+  if (s.sampling_period > 0) {
+    const std::size_t start = b.size();
     for (long k = 1; k * s.sampling_period < s.duration; ++k) b.push_back(static_cast<double>(k) * s.sampling_period);
-  if (s.computation_delay > 0)  // where each computed torque starts to act
+    merge_from(start);
+  }
+  if (s.computation_delay > 0) {  // where each computed torque starts to act
+    const std::size_t start = b.size();
     for (long k = 0; static_cast<double>(k) * s.sampling_period + s.computation_delay < s.duration; ++k)
       b.push_back(static_cast<double>(k) * s.sampling_period + s.computation_delay);
-  std::sort(b.begin(), b.end());
+    merge_from(start);
+  }
   // Merge boundaries closer than a nanosecond-scale tolerance (e.g. a step on a sample time).
   std::vector<double> out;
   out.reserve(b.size());
@@ -633,7 +676,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
         if (is_output[idx++]) record(xs, t);
       };
       if (loop.projects() && s.integrator == "rk4") {
-        integrate_fixed_projected(rk4, loop, x, times, s.dt, observer);
+        integrate_fixed<true>(rk4, loop, x, times, s.dt, observer);
       } else if (loop.projects()) {
         integrate_dense_projected(stepper, loop, x, times, dt, projected, observer);
         dt = std::max(stepper.current_time_step(), 1e-9);
@@ -641,7 +684,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
         // A discrete controller's segment is a sample period (or less): equal steps tile it, so
         // that rounding in t1 - t0 never adds a step of a few ulps (four right-hand sides).
         const double h = loop.controller().discrete() ? (t1 - t0) / std::max(1.0, std::ceil((t1 - t0) / s.dt - 1e-9)) : s.dt;
-        odeint::integrate_times(boost::ref(rk4), std::ref(loop), x, times.begin(), times.end(), h, observer);
+        integrate_fixed<false>(rk4, loop, x, times, h, observer);
       } else {
         // integrate_times re-initializes the stepper at the segment start (no stale FSAL state).
         odeint::integrate_times(boost::ref(stepper), std::ref(loop), x, times.begin(), times.end(), dt, observer);
