@@ -76,6 +76,8 @@ class ClosedLoop {
     }
     ctrl_offset_ = 2 * n_ + ref_states_;
     r_segment_.setZero(n_);
+    r_value_.setZero(n_);
+    r_time_.setConstant(n_, std::numeric_limits<double>::quiet_NaN());
     for (int i = 0; i < n_ && !traj_; ++i) {
       const SignalKind k = s_.reference[static_cast<std::size_t>(i)].kind;
       piecewise_constant_.push_back(k == SignalKind::step || k == SignalKind::steps || k == SignalKind::square);
@@ -267,10 +269,17 @@ class ClosedLoop {
   // r(t) alone: what the reference model's right-hand side needs.
   void reference_inputs(double t) {
     if (traj_) return;  // a played trajectory has no reference-model states
-    for (int i = 0; i < n_; ++i)
-      in_.r[i] = piecewise_constant_[static_cast<std::size_t>(i)]
-                     ? r_segment_[i]
-                     : evaluate_signal(s_.reference[static_cast<std::size_t>(i)], t, segment_mid_);
+    for (int i = 0; i < n_; ++i) {
+      if (piecewise_constant_[static_cast<std::size_t>(i)]) {
+        in_.r[i] = r_segment_[i];
+      } else if (t != r_time_[i]) {  // a sine's or a table's r depends on t alone: RK4's two
+        r_time_[i] = t;               // middle stages, and a sample's output, share their t
+        r_value_[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], t, segment_mid_);
+        in_.r[i] = r_value_[i];
+      } else {
+        in_.r[i] = r_value_[i];
+      }
+    }
   }
 
   void reference_outputs(const double* x, double t) {
@@ -328,6 +337,7 @@ class ClosedLoop {
   std::vector<double> ref_a_;               // every joint's a0..a_{m-1}, in joint order
   std::vector<char> piecewise_constant_;    // joint i's r is constant inside a segment
   Eigen::VectorXd r_segment_;               // those r on the current segment
+  Eigen::VectorXd r_time_, r_value_;        // the other joints' latest r(t), and its t
   ControlInput in_;
   // u_held_: applied between boundaries (before saturation); u_computed_: from the latest sample.
   Eigen::VectorXd u_, u_applied_, u_held_, u_computed_, y_held_, q_, qdot_, rhs_, g_, vel_, theta_plant_;
