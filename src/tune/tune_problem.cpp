@@ -68,6 +68,25 @@ Json& locate(Json& doc, const std::vector<PathToken>& tokens, const std::string&
   return *j;
 }
 
+// Whether a scenario patch, merged into the design's scenario as an RFC 7386 merge patch, sets
+// the value at a "scenario..." path, so that a variable there has no effect in that scenario.
+// An object in the patch merges; anything else (a number, an array, null) replaces what it
+// meets, the variable's value included. Returns the part of the path that the patch sets, or "".
+std::string patch_sets(const Json& patch, const std::vector<PathToken>& tokens) {
+  if (tokens.front().key != "scenario") return "";
+  const Json* node = &patch;
+  std::string set = "scenario";
+  for (std::size_t k = 1; k < tokens.size(); ++k) {
+    if (tokens[k].index >= 0) return set;  // an object in the patch where the design has an array
+    const auto it = node->find(tokens[k].key);
+    if (it == node->end()) return "";
+    set += "." + tokens[k].key;
+    node = &*it;
+    if (!node->is_object()) return set;
+  }
+  return set;  // an object where the design has the variable's number
+}
+
 void set_value(Json& target, double value) {
   if (target.is_array()) {
     for (auto& e : target) e = value;  // tied: one value for every element
@@ -134,7 +153,23 @@ TuneProblem::TuneProblem(const Design& design, TuneSpec spec)
       } catch (const InputError& e) {
         fail(source_ + ": tune scenario \"" + sc.name + "\"", std::string("its patched scenario is invalid: ") + e.what());
       }
+      warn_overridden_variables(sc);
     }
+}
+
+// A variable that a scenario's patch overrides is tuned for the other scenarios only: valid,
+// but rarely meant, and invisible in the results.
+void TuneProblem::warn_overridden_variables(const TuneScenario& sc) const {
+  if (sc.patch_json == "{}") return;
+  const Json patch = Json::parse(sc.patch_json);
+  for (std::size_t i = 0; i < spec_.variables.size(); ++i) {
+    const std::string where = source_ + ": tune.variables[" + std::to_string(i) + "].path";
+    const std::string set = patch_sets(patch, parse_path(spec_.variables[i].path, where));
+    if (!set.empty())
+      warn(source_ + ": tune scenario \"" + sc.name + "\": its patch sets " + set + ", which holds tune.variables[" +
+           std::to_string(i) + "] (" + spec_.variables[i].path +
+           "): the patch's value wins there, so that variable has no effect in this scenario");
+  }
 }
 
 std::vector<double> TuneProblem::initial() const {

@@ -51,6 +51,7 @@ class TuneProblem {
   // The design with the variables set to x and the scenario patched, as a simulation reads it:
   // parsed from the JSON in memory, without writing and reading text.
   Design design_for(const std::vector<double>& x, const std::string& scenario_patch) const;
+  void warn_overridden_variables(const TuneScenario& sc) const;
 };
 
 }  // namespace mrac

@@ -122,6 +122,62 @@ void expect_refusal(Json d, const std::string& fragment) {
   EXPECT_NE(m.find(fragment), std::string::npos) << "message: " << m << "\nexpected: " << fragment;
 }
 
+std::vector<std::string>* g_warnings = nullptr;
+void capture_warning(const std::string& text) {  // this check's warnings, not the design's
+  if (text.find(": tune scenario \"") != std::string::npos) g_warnings->push_back(text);
+}
+
+std::vector<std::string> warnings_of(const Json& d) {
+  std::vector<std::string> out;
+  g_warnings = &out;
+  set_warning_sink(&capture_warning);
+  try {
+    problem_from(d);
+  } catch (...) {
+    set_warning_sink(nullptr);
+    throw;
+  }
+  set_warning_sink(nullptr);
+  return out;
+}
+
+// A scenario patch that sets what a variable tunes wins there (variables first, then the patch),
+// so the variable does nothing in that scenario: a warning names the scenario, the variable and
+// what the patch sets. A patch that merges beside the variable (another key of the same object)
+// or sets another section's path is not warned.
+TEST(TuneProblem, AScenarioPatchThatOverridesAVariableIsWarned) {
+  Json d = short_paper_design();
+  d["tune"]["variables"] = Json::array({{{"path", "controller.gamma"}, {"lower", 0.01}, {"upper", 10}, {"log", true}},
+                                        {{"path", "scenario.reference.amplitude"}, {"lower", 0.1}, {"upper", 2}},
+                                        {{"path", "scenario.theta_hat0_scale"}, {"lower", 0.5}, {"upper", 1.5}}});
+  d["scenario"]["theta_hat0_scale"] = 1.0;
+  d["tune"]["scenarios"] = Json::array({{{"name", "nominal"}},
+                                        {{"name", "merges beside"}, {"patch", {{"reference", {{"time", 0.1}}}}}},
+                                        {{"name", "sets the leaf"}, {"patch", {{"theta_hat0_scale", 0.6}}}},
+                                        {{"name", "replaces the parent"},
+                                         {"patch", {{"reference", {{"type", "sine"}, {"time", nullptr}, {"amplitude", 0.4}, {"frequency", 0.2}}}}}}});
+  const std::vector<std::string> w = warnings_of(d);
+  ASSERT_EQ(w.size(), 2u) << (w.empty() ? "" : w[0]);
+  EXPECT_NE(w[0].find("tune scenario \"sets the leaf\": its patch sets scenario.theta_hat0_scale, which holds "
+                      "tune.variables[2] (scenario.theta_hat0_scale)"),
+            std::string::npos)
+      << w[0];
+  EXPECT_NE(w[1].find("tune scenario \"replaces the parent\": its patch sets scenario.reference.amplitude"),
+            std::string::npos)
+      << w[1];
+  EXPECT_NE(w[1].find("no effect in this scenario"), std::string::npos) << w[1];
+
+  // The patch wins, as the warning says: the scenario's design holds the patch's value.
+  d["tune"]["scenarios"] = Json::array({{{"name", "sets the leaf"}, {"patch", {{"theta_hat0_scale", 0.6}}}}});
+  EXPECT_EQ(warnings_of(d).size(), 1u);
+  const TuneProblem p = problem_from(d);
+  const Json patched = Json::parse(p.design_text({0.1, 1.0, 1.3}, R"({"theta_hat0_scale": 0.6})"));
+  EXPECT_EQ(patched["scenario"]["theta_hat0_scale"].get<double>(), 0.6);
+  EXPECT_EQ(patched["scenario"]["reference"]["amplitude"].get<double>(), 1.0);
+  d["tune"]["scenarios"] = Json::array({{{"name", "nominal"}}});
+  EXPECT_TRUE(warnings_of(d).empty());
+}
+
 TEST(TuneProblem, RefusesBadTuneSections) {
   Json d = short_paper_design();
   d["tune"]["varaibles"] = d["tune"]["variables"];
