@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include "common/error.h"
+
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -55,6 +57,31 @@ std::string paper_run_on_chain(bool physical, bool discrete, double duration, do
   j["scenario"]["output_interval"] = output_interval;
   if (discrete) j["scenario"]["sampling_period"] = 0.001, j["scenario"]["discretization"] = "zoh";
   return j.dump();
+}
+
+}  // namespace mrac::testing
+
+namespace mrac::testing {
+namespace {
+std::vector<std::string>* g_warning_capture = nullptr;
+void collect_warning(const std::string& text) { g_warning_capture->push_back(text); }
+}  // namespace
+
+WarningCapture::WarningCapture() {
+  g_warning_capture = &warnings_;
+  set_warning_sink(&collect_warning);
+}
+
+WarningCapture::~WarningCapture() {
+  set_warning_sink(nullptr);
+  g_warning_capture = nullptr;
+}
+
+std::vector<std::string> WarningCapture::containing(const std::string& part) const {
+  std::vector<std::string> out;
+  for (const auto& w : warnings_)
+    if (w.find(part) != std::string::npos) out.push_back(w);
+  return out;
 }
 
 }  // namespace mrac::testing

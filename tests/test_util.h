@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace mrac::testing {
 
@@ -39,5 +40,20 @@ void write_text(const std::string& path, const std::string& text);
 // (data/examples/arms/two_link_paper.urdf), with the chain's physically consistent projection on
 // or off, continuous or sampled at 1 kHz (ZOH), as design text for parse_design.
 std::string paper_run_on_chain(bool physical, bool discrete = false, double duration = 10, double output_interval = 0.01);
+
+// While it lives, mrac::warn's texts are collected here instead of printed (every call, not once
+// per text as on stderr). One at a time: the sink is process-wide.
+class WarningCapture {
+ public:
+  WarningCapture();
+  ~WarningCapture();
+  WarningCapture(const WarningCapture&) = delete;
+  WarningCapture& operator=(const WarningCapture&) = delete;
+  const std::vector<std::string>& all() const { return warnings_; }
+  std::vector<std::string> containing(const std::string& part) const;  // in the order raised
+
+ private:
+  std::vector<std::string> warnings_;
+};
 
 }  // namespace mrac::testing

@@ -230,21 +230,10 @@ TEST(DesignWithoutTheta, IdentifyFromOlsRunsAndSimulateAsksForTheta) {
 namespace mrac {
 namespace {
 
-std::vector<std::string>* g_captured = nullptr;
-void capture(const std::string& text) { g_captured->push_back(text); }
-
 std::vector<std::string> warnings_of(const std::string& text) {
-  std::vector<std::string> out;
-  g_captured = &out;
-  set_warning_sink(&capture);
-  try {
-    parse_design(text, "w.json");
-  } catch (...) {
-    set_warning_sink(nullptr);
-    throw;
-  }
-  set_warning_sink(nullptr);
-  return out;
+  const testing::WarningCapture capture;
+  parse_design(text, "w.json");
+  return capture.all();
 }
 
 // An initial estimate outside eq. (16)'s reach: the continuous law would draw it in slowly and a

@@ -61,17 +61,6 @@ double max_relative_error(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return ((a - b).cwiseAbs().array() / b.cwiseAbs().array()).maxCoeff();
 }
 
-std::vector<std::string> g_warnings;
-void capture(const std::string& text) { g_warnings.push_back(text); }
-
-struct CaptureWarnings {
-  CaptureWarnings() {
-    g_warnings.clear();
-    set_warning_sink(capture);
-  }
-  ~CaptureWarnings() { set_warning_sink(nullptr); }
-};
-
 bool contains(const std::vector<std::string>& v, const std::string& x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
 // A cutoff of 2 Hz passes the motion's 1.3 Hz component at |H|^2 = 1 / (1 + (1.3/2)^8) = 0.97
@@ -87,7 +76,8 @@ TEST(IdentifyFilterSensitivity, TooLowCutoffIsFlaggedAdequateCutoffIsNot) {
   for (unsigned seed = 1; seed <= 3; ++seed) {
     write_log(dir + "/arm.csv", 1e-4, seed);
     {
-      CaptureWarnings sink;
+      const testing::WarningCapture sink;
+      const std::vector<std::string>& warnings = sink.all();
       const auto low = run(dir, body("2"));
       const auto& f = low.filter_sensitivity;
       ASSERT_TRUE(f.computed) << f.note;
@@ -102,16 +92,16 @@ TEST(IdentifyFilterSensitivity, TooLowCutoffIsFlaggedAdequateCutoffIsNot) {
       EXPECT_TRUE(inertia) << "seed " << seed;
       EXPECT_TRUE(friction) << "seed " << seed;
       // One warn() line per flagged parameter, naming it, both values, the shift in std and a remedy.
-      ASSERT_EQ(g_warnings.size(), f.flagged.size());
+      ASSERT_EQ(warnings.size(), f.flagged.size());
       for (std::size_t k = 0; k < f.flagged.size(); ++k) {
-        const std::string& w = g_warnings[k];
+        const std::string& w = warnings[k];
         EXPECT_EQ(w.find('\n'), std::string::npos);
         EXPECT_NE(w.find(" " + f.flagged[k] + " = "), std::string::npos) << w;
         EXPECT_NE(w.find("at 3 Hz"), std::string::npos) << w;
         EXPECT_NE(w.find(" std (std "), std::string::npos) << w;
         EXPECT_NE(w.find("\"auto\""), std::string::npos) << w;
       }
-      EXPECT_EQ(f.warnings, g_warnings);
+      EXPECT_EQ(f.warnings, warnings);
       // Not among the fit's own warnings (those of an unchanged run stay as they were).
       for (const auto& w : low.warnings) EXPECT_EQ(w.find("filter cutoff"), std::string::npos) << w;
       for (int k = 0; k < 10; ++k) {
@@ -122,13 +112,13 @@ TEST(IdentifyFilterSensitivity, TooLowCutoffIsFlaggedAdequateCutoffIsNot) {
       }
     }
     {
-      CaptureWarnings sink;
+      const testing::WarningCapture sink;
       const auto adequate = run(dir, body("5"));
       const auto& f = adequate.filter_sensitivity;
       ASSERT_TRUE(f.computed);
       EXPECT_DOUBLE_EQ(f.second_cutoff, 7.5);
       EXPECT_TRUE(f.flagged.empty()) << "seed " << seed << ": " << f.flagged.front();
-      EXPECT_TRUE(g_warnings.empty());
+      EXPECT_TRUE(sink.all().empty());
       std::cout << "seed " << seed << ": largest |shift| / std at 5 Hz " << f.shift_in_std.cwiseAbs().maxCoeff() << "\n";
     }
   }

@@ -147,12 +147,10 @@ TEST(ChainDesign, NonPhysicalTableNeedsTheExplicitOption) {
     EXPECT_NE(std::string(e.what()).find("link 'link2'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("allow_nonphysical_inertia"), std::string::npos) << e.what();
   }
-  static std::vector<std::string> warnings;
-  warnings.clear();
-  set_warning_sink([](const std::string& w) { warnings.push_back(w); });
+  const testing::WarningCapture capture;
+  const std::vector<std::string>& warnings = capture.all();
   text.replace(text.find(R"("convention")"), 12, R"("allow_nonphysical_inertia": true, "convention")");
   EXPECT_NO_THROW(parse_design(text, "dh.json"));
-  set_warning_sink(nullptr);
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("link 'link2'"), std::string::npos) << warnings[0];
 }

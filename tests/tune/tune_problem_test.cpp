@@ -122,23 +122,10 @@ void expect_refusal(Json d, const std::string& fragment) {
   EXPECT_NE(m.find(fragment), std::string::npos) << "message: " << m << "\nexpected: " << fragment;
 }
 
-std::vector<std::string>* g_warnings = nullptr;
-void capture_warning(const std::string& text) {  // this check's warnings, not the design's
-  if (text.find(": tune scenario \"") != std::string::npos) g_warnings->push_back(text);
-}
-
-std::vector<std::string> warnings_of(const Json& d) {
-  std::vector<std::string> out;
-  g_warnings = &out;
-  set_warning_sink(&capture_warning);
-  try {
-    problem_from(d);
-  } catch (...) {
-    set_warning_sink(nullptr);
-    throw;
-  }
-  set_warning_sink(nullptr);
-  return out;
+std::vector<std::string> warnings_of(const Json& d) {  // this check's warnings, not the design's
+  const testing::WarningCapture capture;
+  problem_from(d);
+  return capture.containing(": tune scenario \"");
 }
 
 // A scenario patch that sets what a variable tunes wins there (variables first, then the patch),
