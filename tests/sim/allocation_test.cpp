@@ -1,6 +1,6 @@
 // The right-hand side and the output path allocate nothing: the number of heap allocations of
 // a simulation must not grow with its length. The counters below replace, for this test binary,
-// the global operator new and, on glibc without AddressSanitizer, malloc and its relatives too
+// every form of the global operator new and, on glibc without AddressSanitizer, malloc and its relatives too
 // (forwarding to glibc's own __libc_* functions): Eigen's dynamic-size matrices allocate with
 // malloc, not with operator new, so counting operator new alone would miss them. They only count.
 #include <gtest/gtest.h>
@@ -75,18 +75,47 @@ void* operator new(std::size_t size) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// The other forms, so that each one is counted and every pair meets: under AddressSanitizer, whose
+// runtime defines all of them, a nothrow new left to it (std::inplace_merge's temporary buffer)
+// would be freed by the operator delete above (alloc-dealloc-mismatch).
+void* operator new[](std::size_t size) { return ::operator new(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return ::operator new(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept { return ::operator new(size, tag); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace mrac {
 namespace {
 
-// The counter sees what the tests below must rule out: an allocation by operator new, and (where
-// malloc is counted) one by an Eigen dynamic-size vector. Without this, a counter that missed
-// them would pass every test here.
+// The counter sees what the tests below must rule out: an allocation by operator new in each of
+// its forms (a temporary buffer of the standard library takes the nothrow one), and (where malloc
+// is counted) one by an Eigen dynamic-size vector. Without this, a counter that missed them would
+// pass every test here.
 TEST(SimAllocation, TheCounterSeesOperatorNewAndEigensMalloc) {
   long before = g_allocations.load();
   auto* boxed = new double(1.0);
   EXPECT_GT(g_allocations.load(), before);
   delete boxed;
+  before = g_allocations.load();
+  auto* array = new double[4]();
+  EXPECT_GT(g_allocations.load(), before);
+  delete[] array;
+  before = g_allocations.load();
+  auto* quiet = new (std::nothrow) double(2.0);
+  EXPECT_GT(g_allocations.load(), before);
+  delete quiet;
+  before = g_allocations.load();
+  auto* quiet_array = new (std::nothrow) double[4]();
+  EXPECT_GT(g_allocations.load(), before);
+  delete[] quiet_array;
 #if defined(MRAC_TEST_COUNTS_MALLOC)
   before = g_allocations.load();
   Eigen::VectorXd v(100);
