@@ -1,4 +1,4 @@
-add_executable(mrac_bench paper_mrac_bench.cpp tune_bench.cpp excite_bench.cpp runtime_bench.cpp)
+add_executable(mrac_bench paper_mrac_bench.cpp tune_bench.cpp excite_bench.cpp runtime_bench.cpp libm_bench.cpp)
 target_link_libraries(mrac_bench PRIVATE mrac::toolkit benchmark::benchmark_main)
 target_compile_definitions(mrac_bench PRIVATE MRAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/identify_bench.cpp)

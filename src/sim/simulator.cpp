@@ -272,13 +272,13 @@ class ClosedLoop {
     for (int i = 0; i < n_; ++i) {
       if (piecewise_constant_[static_cast<std::size_t>(i)]) {
         in_.r[i] = r_segment_[i];
-      } else if (t != r_time_[i]) {  // a sine's or a table's r depends on t alone: RK4's two
-        r_time_[i] = t;               // middle stages, and a sample's output, share their t
-        r_value_[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], t, segment_mid_);
-        in_.r[i] = r_value_[i];
-      } else {
-        in_.r[i] = r_value_[i];
+        continue;
       }
+      if (t != r_time_[i]) {  // a sine's or a table's r depends on t alone: RK4's two middle
+        r_time_[i] = t;       // stages, and a sample's output, share their t
+        r_value_[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], t, segment_mid_);
+      }
+      in_.r[i] = r_value_[i];
     }
   }
 
