@@ -30,6 +30,12 @@ class Controller {
   virtual void initial_state(double* x) const = 0;
   // Torque u [N m] and the controller's state derivative dx at state x.
   virtual void evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) = 0;
+  // The torque evaluate() returns at (in, x), the same bits, for an output that needs no state
+  // derivative; dx_scratch: num_states() doubles that an implementation may overwrite (the
+  // default evaluates into it).
+  virtual void torque(const ControlInput& in, const double* x, double* dx_scratch, Eigen::VectorXd& u) {
+    evaluate(in, x, dx_scratch, u);
+  }
   // Current parameter estimate (the true theta for computed torque).
   virtual void theta_hat(const double* x, Eigen::VectorXd& out) const = 0;
   // Velocity the controller uses [rad/s] (observer estimate, or the true velocity).

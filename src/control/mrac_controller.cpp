@@ -88,6 +88,32 @@ void MracController::velocity_estimate(const ControlInput&, const double* x, Eig
   out = Eigen::Map<const Eigen::VectorXd>(x + 3 * n_, n_);
 }
 
+void MracController::compute_torque(const ControlInput& in, const double* x, Eigen::VectorXd& u) {
+  const double* w1 = x;
+  const double* w2 = x + n_;
+  const double* qhat_dot = x + 3 * n_;
+  const double* th = x + num_states() - e_;
+  const Eigen::VectorXd& q = in.q;
+  for (int i = 0; i < n_; ++i) {
+    const JointGains& g = gains_.joints[static_cast<std::size_t>(i)];
+    v_[i] = g.d0 * q[i] + g.d1 * w1[i] + g.d2 * w2[i] + g.k * in.r[i];  // eq. (18)
+    qhat_dot_[i] = qhat_dot[i];
+  }
+  if (physical_) physical_->base(th, theta_);
+  else for (int j = 0; j < p_; ++j) theta_[j] = th[j];
+  model_.regressor(q, qhat_dot_, v_, Y_);
+  for (int i = 0; i < n_; ++i) u[i] = Y_.row(i).dot(theta_);  // eqs. (24)-(25)
+  if (spec_.comp_viscous.size() == n_) {  // known friction, at the estimated velocity
+    for (int i = 0; i < n_; ++i)
+      u[i] += spec_.comp_viscous[i] * qhat_dot_[i] +
+              spec_.comp_coulomb[i] * smooth_sign(qhat_dot_[i], spec_.comp_velocity, spec_.comp_tanh);
+  }
+}
+
+void MracController::torque(const ControlInput& in, const double* x, double*, Eigen::VectorXd& u) {
+  compute_torque(in, x, u);
+}
+
 void MracController::evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) {
   const double* w1 = x;
   const double* w2 = x + n_;
@@ -99,25 +125,15 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
   double* dz = dx + 4 * n_;
   double* dth = dx + th_offset;
   const Eigen::VectorXd& q = in.q;
+  compute_torque(in, x, u);
   for (int i = 0; i < n_; ++i) {
     const JointGains& g = gains_.joints[static_cast<std::size_t>(i)];
-    v_[i] = g.d0 * q[i] + g.d1 * w1[i] + g.d2 * w2[i] + g.k * in.r[i];     // eq. (18)
-    dx[i] = -g.lambda * w1[i] + g.l * v_[i];                                 // eq. (19a)
-    dx[n_ + i] = -g.lambda * w2[i] + g.l * q[i];                             // eq. (19b)
-    const double innovation = q[i] - qhat[i];                               // eq. (31)
+    dx[i] = -g.lambda * w1[i] + g.l * v_[i];        // eq. (19a)
+    dx[n_ + i] = -g.lambda * w2[i] + g.l * q[i];    // eq. (19b)
+    const double innovation = q[i] - qhat[i];      // eq. (31)
     dx[2 * n_ + i] = qhat_dot[i] + spec_.L1[i] * innovation;
     dx[3 * n_ + i] = spec_.L2[i] * innovation + v_[i];
-    qhat_dot_[i] = qhat_dot[i];
-    ev_[i] = v_[i] - in.qd_ddot[i];                                          // eq. (34)
-  }
-  if (physical_) physical_->base(th, theta_);
-  else for (int j = 0; j < p_; ++j) theta_[j] = th[j];
-  model_.regressor(q, qhat_dot_, v_, Y_);
-  for (int i = 0; i < n_; ++i) u[i] = Y_.row(i).dot(theta_);               // eqs. (24)-(25)
-  if (spec_.comp_viscous.size() == n_) {  // known friction, at the estimated velocity
-    for (int i = 0; i < n_; ++i)
-      u[i] += spec_.comp_viscous[i] * qhat_dot_[i] +
-              spec_.comp_coulomb[i] * smooth_sign(qhat_dot_[i], spec_.comp_velocity, spec_.comp_tanh);
+    ev_[i] = v_[i] - in.qd_ddot[i];                 // eq. (34)
   }
   const bool at_limit =
       spec_.saturation != SaturationAdaptation::computed && saturation_deficit(u, torque_limit_, deficit_);

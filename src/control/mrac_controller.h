@@ -23,6 +23,8 @@ class MracController final : public Controller {
   int num_states() const override;
   void initial_state(double* x) const override;
   void evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) override;
+  // Eqs. (18) and (24)-(25) alone: the filters' and the estimate's derivatives are not computed.
+  void torque(const ControlInput& in, const double* x, double* dx_scratch, Eigen::VectorXd& u) override;
   void theta_hat(const double* x, Eigen::VectorXd& out) const override;
   void velocity_estimate(const ControlInput& in, const double* x, Eigen::VectorXd& out) const override;
   // A chain's physically consistent estimate: eq. (16) in the right-hand side, the bodies and
@@ -45,6 +47,8 @@ class MracController final : public Controller {
   Eigen::VectorXd qhat_dot_, v_, ev_, theta_, zeta_ev_, deficit_, descent_;
   Eigen::MatrixXd Y_, Dhat_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
+  // v_, qhat_dot_, theta_, Y_ and the torque u at (in, x).
+  void compute_torque(const ControlInput& in, const double* x, Eigen::VectorXd& u);
   void deficit_filters(const Eigen::VectorXd& q, const double* s, double* ds);
 };
 

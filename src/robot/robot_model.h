@@ -1,11 +1,14 @@
 // Rigid-body models linear in their parameters: D(q) q'' + C(q, q') q' + g(q) = Y(q, q', a) theta
 // with a = q''. The model is constant; the parameters theta are passed in, so one model serves
-// the plant (true theta) and a controller (estimate) at once, and calls are re-entrant.
+// the plant (true theta) and a controller (estimate) at once. A model may keep scratch or the
+// latest sines and cosines inside (ChainRobotModel, TwoLinkPlanar): results depend on the
+// arguments alone, but one model object is used by one thread at a time.
 // Outputs are written into caller-sized matrices (no allocation when sized right).
 // Units: q [rad], q' [rad/s], a [rad/s^2], torques [N m].
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -69,7 +72,22 @@ class TwoLinkPlanar final : public RobotModel {
                         const Eigen::VectorXd& tau, Eigen::Ref<Eigen::VectorXd> qddot) const override;
 
  private:
+  // The latest angles' sine and cosine: the simulator's plant and a controller's regressor see
+  // the same q at a sample, and at every right-hand side of a continuous run without
+  // quantization, and sin and cos are most of either's cost. The same bits in, the same bits out;
+  // but kept in the object, so one TwoLinkPlanar is used by one thread at a time.
+  struct SinCos {
+    double angle = std::numeric_limits<double>::quiet_NaN();  // [rad]
+    double s = angle, c = angle;
+    void at(double x);  // s = sin(x), c = cos(x), computed unless x is the last angle
+  };
+  struct Angles {
+    double c1, s2, c2, c12;  // cos(q1 + o), sin q2, cos q2, cos(q1 + q2 + o)
+  };
+  Angles angles(const Eigen::VectorXd& q) const;
+
   double g0_, offset_;
+  mutable SinCos trig_[2];  // q1 + o, q2
 };
 
 // The model a design's robot section describes. Throws InputError when it names none.

@@ -1,19 +1,30 @@
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include "robot/robot_model.h"
 
 namespace mrac {
 
 namespace {
-// The angles' sines and cosines that regressor and forward_dynamics share, cos(q1 + q2 + o) from
-// the products rather than a third evaluation.
-struct Angles {
-  double s1, c1, s2, c2, c12;
-  Angles(const Eigen::VectorXd& q, double offset)
-      : s1(std::sin(q[0] + offset)), c1(std::cos(q[0] + offset)), s2(std::sin(q[1])), c2(std::cos(q[1])),
-        c12(c1 * c2 - s1 * s2) {}
-};
+// The same bits, not just equal values: sin(-0) is -0.
+bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 }  // namespace
+
+void TwoLinkPlanar::SinCos::at(double x) {
+  if (same_bits(x, angle)) return;
+  angle = x;
+  s = std::sin(x);
+  c = std::cos(x);
+}
+
+// cos(q1 + q2 + o) from the products rather than a third evaluation.
+TwoLinkPlanar::Angles TwoLinkPlanar::angles(const Eigen::VectorXd& q) const {
+  trig_[0].at(q[0] + offset_);
+  trig_[1].at(q[1]);
+  const double s1 = trig_[0].s, c1 = trig_[0].c, s2 = trig_[1].s, c2 = trig_[1].c;
+  return {c1, s2, c2, c1 * c2 - s1 * s2};
+}
 
 void TwoLinkPlanar::mass_matrix(const Eigen::VectorXd& t, const Eigen::VectorXd& q,
                                 Eigen::Ref<Eigen::MatrixXd> D) const {
@@ -41,7 +52,7 @@ void TwoLinkPlanar::gravity(const Eigen::VectorXd& t, const Eigen::VectorXd& q,
 
 void TwoLinkPlanar::regressor(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                               const Eigen::VectorXd& a, Eigen::Ref<Eigen::MatrixXd> Y) const {
-  const Angles angles(q, offset_);
+  const Angles angles = this->angles(q);
   const double c2 = angles.c2, s2 = angles.s2, c1 = angles.c1, c12 = angles.c12;
   // Row 1: t1 a1 + t2 (a1 + a2) + t3 (c2 (2 a1 + a2) - s2 (2 q1' q2' + q2'^2)) + g (t4 c1 + t5 c12)
   Y(0, 0) = a[0];
@@ -59,7 +70,7 @@ void TwoLinkPlanar::regressor(const Eigen::VectorXd& q, const Eigen::VectorXd& q
 
 bool TwoLinkPlanar::forward_dynamics(const Eigen::VectorXd& t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                      const Eigen::VectorXd& tau, Eigen::Ref<Eigen::VectorXd> qdd) const {
-  const Angles angles(q, offset_);
+  const Angles angles = this->angles(q);
   const double s2 = angles.s2, c2 = angles.c2, c1 = angles.c1, c12 = angles.c12;
   const double h = t[2] * s2;
   // r = tau - C q' - g, C and g as in mass_matrix, coriolis and gravity above.

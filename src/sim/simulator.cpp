@@ -173,8 +173,8 @@ class ClosedLoop {
       } else {
         for (int i = 0; i < n_; ++i) in_.q[i] = quantize(q_[i], s_.quantization[i]);
       }
-      double* dctrl = dx ? dx + ctrl_offset_ : scratch_dx();
-      controller_->evaluate(in_, x + ctrl_offset_, dctrl, u_);
+      if (dx) controller_->evaluate(in_, x + ctrl_offset_, dx + ctrl_offset_, u_);
+      else controller_->torque(in_, x + ctrl_offset_, scratch_dx(), u_);  // an output's
       if (s_.sampling_period <= 0) {
         u_applied_ = u_;
         if (limited_) saturate(u_applied_);
@@ -236,7 +236,7 @@ class ClosedLoop {
     in_.q = y_held_;
     for (int i = 0; i < n_; ++i) in_.qdot[i] = x[static_cast<std::size_t>(n_ + i)];
     if (controller_->discrete()) controller_->update(in_, discrete_state_.data(), u_computed_);
-    else controller_->evaluate(in_, x.data() + ctrl_offset_, scratch_dx(), u_computed_);
+    else controller_->torque(in_, x.data() + ctrl_offset_, scratch_dx(), u_computed_);
     if (s_.computation_delay > 0) {
       const std::size_t cap = pending_u_.size(), at = (pending_head_ + pending_count_) % cap;
       pending_u_[at] = u_computed_;

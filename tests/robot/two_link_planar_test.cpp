@@ -135,5 +135,46 @@ TEST(TwoLinkPlanar, InertiaOnlyParametersHaveZeroColumnsWithoutAcceleration) {
   }
 }
 
+// The model keeps the latest angles' sines and cosines: calls in any order, with angles that
+// repeat, that change in one joint only, or that differ only in the sign of a zero, give the
+// bits a model fresh for each call gives. (A cache compared by value would return sin(-0) = -0
+// for +0: Y(1, 2) = c2 a1 + s2 q1'^2 is then -0 with a1 = -0 and q1' = 0, where it is +0.)
+TEST(TwoLinkPlanar, KeptSinesAndCosinesGiveTheBitsOfAFreshModel) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> pick(0, 5);
+  const Eigen::VectorXd theta = paper_theta();
+  TwoLinkPlanar kept(9.81, 0.2);
+  Eigen::MatrixXd Y(2, 5), Y_fresh(2, 5);
+  Eigen::VectorXd qdd(2), qdd_fresh(2);
+  Eigen::VectorXd q = random_vector(rng, 2, 3.0);
+  int checked_zero_sign = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    switch (pick(rng)) {
+      case 0: q = random_vector(rng, 2, 3.0); break;
+      case 1: q[0] = random_vector(rng, 1, 3.0)[0]; break;  // joint 2's angle repeats
+      case 2: q[1] = random_vector(rng, 1, 3.0)[0]; break;  // joint 1's angle repeats
+      case 3: q[1] = std::signbit(q[1]) ? 0.0 : -0.0; break;  // only the zero's sign changes
+      default: break;                                         // the same q again
+    }
+    const bool zero_case = q[1] == 0;
+    const Eigen::VectorXd qd = zero_case ? Eigen::VectorXd(Eigen::Vector2d(0.0, 0.4)) : random_vector(rng, 2, 5.0);
+    const Eigen::VectorXd a = zero_case ? Eigen::VectorXd(Eigen::Vector2d(-0.0, 1.0)) : random_vector(rng, 2, 20.0);
+    const Eigen::VectorXd tau = random_vector(rng, 2, 100.0);
+    kept.regressor(q, qd, a, Y);
+    TwoLinkPlanar(9.81, 0.2).regressor(q, qd, a, Y_fresh);
+    ASSERT_TRUE(kept.forward_dynamics(theta, q, qd, tau, qdd));
+    ASSERT_TRUE(TwoLinkPlanar(9.81, 0.2).forward_dynamics(theta, q, qd, tau, qdd_fresh));
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 5; ++j)
+        ASSERT_EQ(std::signbit(Y(i, j)), std::signbit(Y_fresh(i, j))) << "trial " << trial << " Y(" << i << ", " << j << ")";
+      ASSERT_EQ(std::signbit(qdd[i]), std::signbit(qdd_fresh[i])) << "trial " << trial;
+    }
+    ASSERT_TRUE(testing::matrices_near(Y, Y_fresh, 0.0)) << "trial " << trial;
+    ASSERT_TRUE(testing::matrices_near(qdd, qdd_fresh, 0.0)) << "trial " << trial;
+    if (zero_case) ++checked_zero_sign;
+  }
+  EXPECT_GT(checked_zero_sign, 100);  // the signed-zero case came up
+}
+
 }  // namespace
 }  // namespace mrac

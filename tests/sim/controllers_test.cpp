@@ -6,6 +6,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <random>
 
 #include "control/controller.h"
 #include "control/projection.h"
@@ -233,6 +234,46 @@ TEST(ControllerComputedTorque, IsEquations3And5WithTrueParameters) {
   model->gravity(d.robot.theta, in.q, g);
   EXPECT_TRUE(testing::matrices_near(u, D * a + C * in.qdot + g, kRounding));  // (3)
   EXPECT_TRUE(testing::matrices_near(estimate(*ctrl, nullptr, 5), d.robot.theta, 0.0));
+}
+
+// torque() is what the simulator's outputs call, without the state derivative: the same bits as
+// evaluate()'s torque at any state, for the paper's MRAC, one with friction compensation and the
+// applied-torque remedy at its limits, a chain's physically consistent MRAC, and the
+// controllers that keep the default (Hajjir-Schwartz, computed torque).
+TEST(ControllerTorque, IsTheTorqueOfEvaluateBitForBit) {
+  simtest::Json friction = paper_json("mrac");
+  friction["controller"]["friction_compensation"] = {{"viscous", {0.5, 0.3}}, {"coulomb", {0.2, 0.1}}};
+  friction["controller"]["saturation_adaptation"] = "applied";
+  friction["scenario"]["torque_limit"] = {40, 10};
+  simtest::Json computed = paper_json("mrac");
+  computed["controller"] = {{"type", "computed_torque"}, {"KP", 100}, {"KD", 20}};
+  const std::vector<Design> designs{design_from(paper_json("mrac")), design_from(friction),
+                                    load_design(testing::source_path("data/examples/arms/ur5_mrac.json")),
+                                    design_from(paper_json("hajjir_schwartz")), design_from(computed)};
+  std::mt19937 rng(4);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  int saturated = 0;
+  for (const Design& d : designs) {
+    const auto model = make_robot_model(d.robot);
+    auto ctrl = make_controller(d, *model);
+    const int n = model->dof(), states = ctrl->num_states();
+    std::vector<double> x0(static_cast<std::size_t>(states)), x(x0.size()), dx(x0.size() + 1), scratch(dx.size());
+    ctrl->initial_state(x0.data());
+    Eigen::VectorXd u(n), u_alone(n);
+    for (int trial = 0; trial < 50; ++trial) {
+      for (std::size_t k = 0; k < x.size(); ++k) x[k] = x0[k] * (1 + 0.1 * normal(rng)) + 0.3 * normal(rng);
+      ControlInput in;
+      for (auto* v : {&in.q, &in.qdot, &in.r, &in.qd, &in.qd_dot, &in.qd_ddot}) {
+        v->resize(n);
+        for (int i = 0; i < n; ++i) (*v)[i] = normal(rng);
+      }
+      ctrl->evaluate(in, x.data(), dx.data(), u);
+      ctrl->torque(in, x.data(), scratch.data(), u_alone);
+      ASSERT_TRUE(testing::matrices_near(u_alone, u, 0.0)) << d.controller.type << " trial " << trial;
+      if (d.scenario.torque_limit.size() == n && (u.cwiseAbs().array() > d.scenario.torque_limit.array()).any()) ++saturated;
+    }
+  }
+  EXPECT_GT(saturated, 0);  // the applied-torque remedy's deficit filters ran
 }
 
 }  // namespace
