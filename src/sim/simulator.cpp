@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 
+#include "common/all_finite.h"
 #include "common/error.h"
 #include "control/controller.h"
 #include "robot/robot_model.h"
@@ -144,8 +145,7 @@ class ClosedLoop {
   void operator()(const State& x, State& dx, double t) {
     if (++rhs_count_ > rhs_budget_) throw Diverged{t, "integration stalled (step size collapsed): stiff or diverging"};
     evaluate(x.data(), dx.data(), t);
-    if (!Eigen::Map<const Eigen::VectorXd>(dx.data(), static_cast<Eigen::Index>(dx.size())).allFinite())
-      throw Diverged{t, "non-finite state derivative"};
+    if (!all_finite(dx.data(), dx.size())) throw Diverged{t, "non-finite state derivative"};
   }
 
   // Fills in_ and the torques at (x, t); writes dx when given.
