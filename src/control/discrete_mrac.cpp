@@ -14,6 +14,18 @@ namespace {
 constexpr int kFilterOrder = 3;  // W_phi's order for every structure synthesis accepts
 constexpr int kLineSearchSteps = 40;
 
+// x_r+ = Phi x_r + Gamma r for W_m of order M, the sums in the order of the loop it replaces:
+// with M known the compiler unrolls it (a sample's loop overhead was as large as its arithmetic).
+template <int M>
+void advance_reference(const Eigen::MatrixXd& Phi, const Eigen::VectorXd& Gamma, double r, double* xr) {
+  double next[M];
+  for (int a = 0; a < M; ++a) {
+    next[a] = Gamma[a] * r;
+    for (int b = 0; b < M; ++b) next[a] += Phi(a, b) * xr[b];
+  }
+  for (int a = 0; a < M; ++a) xr[a] = next[a];
+}
+
 }  // namespace
 
 DiscreteMracController::DiscreteMracController(const RobotModel& model, const MracSpec& spec,
@@ -188,12 +200,8 @@ void DiscreteMracController::update(const ControlInput& in, double* x, Eigen::Ve
   for (int i = 0; i < n_; ++i) {
     const Joint& J = joints_[static_cast<std::size_t>(i)];
     double* xr = x + J.ref_offset;
-    double next[3] = {0, 0, 0};  // W_m has order 2 or 3
-    for (int a = 0; a < J.ref_order; ++a) {
-      next[a] = J.ref_Gamma[a] * in.r[i];
-      for (int b = 0; b < J.ref_order; ++b) next[a] += J.ref_Phi(a, b) * xr[b];
-    }
-    for (int a = 0; a < J.ref_order; ++a) xr[a] = next[a];
+    if (J.ref_order == 2) advance_reference<2>(J.ref_Phi, J.ref_Gamma, in.r[i], xr);
+    else advance_reference<3>(J.ref_Phi, J.ref_Gamma, in.r[i], xr);  // W_m has order 2 or 3
     double* w = xr + J.ref_order;
     w[0] = J.w_phi * w[0] + J.w_gamma * v_[i];
     w[1] = J.w_phi * w[1] + J.w_gamma * q[i];

@@ -83,6 +83,7 @@ class ClosedLoop {
       const SignalKind k = s_.reference[static_cast<std::size_t>(i)].kind;
       piecewise_constant_.push_back(k == SignalKind::step || k == SignalKind::steps || k == SignalKind::square);
     }
+    all_piecewise_constant_ = !traj_ && std::all_of(piecewise_constant_.begin(), piecewise_constant_.end(), [](char c) { return c; });
     // A discrete controller's state changes at samples only: it is kept out of the integrated
     // state, so that between samples only the plant (and the reference model) is integrated.
     if (controller_->discrete()) discrete_state_.assign(static_cast<std::size_t>(controller_->num_states()), 0.0);
@@ -134,6 +135,7 @@ class ClosedLoop {
       for (int i = 0; i < n_; ++i)
         if (piecewise_constant_[static_cast<std::size_t>(i)])
           r_segment_[i] = evaluate_signal(s_.reference[static_cast<std::size_t>(i)], segment_mid_, segment_mid_);
+    if (all_piecewise_constant_) in_.r = r_segment_;  // for the whole segment: reference_inputs() keeps it
     if (s_.payload_time >= 0 && t0 >= s_.payload_time && !payload_applied_) {
       theta_plant_ = d_.robot.theta + s_.payload_delta_theta;
       payload_applied_ = true;
@@ -268,7 +270,7 @@ class ClosedLoop {
 
   // r(t) alone: what the reference model's right-hand side needs.
   void reference_inputs(double t) {
-    if (traj_) return;  // a played trajectory has no reference-model states
+    if (traj_ || all_piecewise_constant_) return;  // no reference-model states, or in_.r set for the segment
     for (int i = 0; i < n_; ++i) {
       if (piecewise_constant_[static_cast<std::size_t>(i)]) {
         in_.r[i] = r_segment_[i];
@@ -311,13 +313,25 @@ class ClosedLoop {
     int base = 2 * n_;
     for (std::size_t i = 0; i < refs_.size(); ++i) {
       const int m = refs_[i].order;
-      double feedback = 0;
-      for (int k = 0; k < m; ++k) feedback += a[k] * x[base + k];
-      for (int k = 0; k + 1 < m; ++k) dx[base + k] = x[base + k + 1];
-      dx[base + m - 1] = in_.r[static_cast<Eigen::Index>(i)] - feedback;
+      const double r = in_.r[static_cast<Eigen::Index>(i)];
+      // The usual orders unrolled (the loop's overhead was as large as its arithmetic), the sums
+      // in the same order as the general loop: the same bits.
+      if (m == 2) companion_derivative<2>(a, r, x + base, dx + base);
+      else if (m == 3) companion_derivative<3>(a, r, x + base, dx + base);
+      else companion_derivative(m, a, r, x + base, dx + base);
       a += m;
       base += m;
     }
+  }
+  template <int M>
+  static void companion_derivative(const double* a, double r, const double* z, double* dz) {
+    companion_derivative(M, a, r, z, dz);
+  }
+  static void companion_derivative(int m, const double* a, double r, const double* z, double* dz) {
+    double feedback = 0;
+    for (int k = 0; k < m; ++k) feedback += a[k] * z[k];
+    for (int k = 0; k + 1 < m; ++k) dz[k] = z[k + 1];
+    dz[m - 1] = r - feedback;
   }
 
   void saturate(Eigen::VectorXd& u) const {
@@ -336,6 +350,7 @@ class ClosedLoop {
   std::vector<int> ref_offset_;
   std::vector<double> ref_a_;               // every joint's a0..a_{m-1}, in joint order
   std::vector<char> piecewise_constant_;    // joint i's r is constant inside a segment
+  bool all_piecewise_constant_ = false;     // every joint's: in_.r is set once per segment
   Eigen::VectorXd r_segment_;               // those r on the current segment
   Eigen::VectorXd r_time_, r_value_;        // the other joints' latest r(t), and its t
   ControlInput in_;
