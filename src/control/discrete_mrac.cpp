@@ -55,7 +55,8 @@ DiscreteMracController::DiscreteMracController(const RobotModel& model, const Mr
     J.g = &gains_.joints.at(static_cast<std::size_t>(i));
     if (J.g->W_phi.den.size() != kFilterOrder + 1) throw std::logic_error("DiscreteMracController: W_phi must be of order 3");
     CanonicalForm f = canonical_form(J.g->W_m);
-    if (f.A.rows() > 3) throw std::logic_error("DiscreteMracController: W_m has order 2 or 3");
+    // Relative degree 2 and order at most 3 (normalize_reference_model): update() relies on it.
+    if (f.A.rows() < 2 || f.A.rows() > 3) throw std::logic_error("DiscreteMracController: W_m has order 2 or 3");
     J.ref_order = static_cast<int>(f.A.rows());
     J.ref_offset = offset;
     offset += J.ref_order + 4;  // reference model, w1, w2, q_hat, q_hat_dot
@@ -201,7 +202,7 @@ void DiscreteMracController::update(const ControlInput& in, double* x, Eigen::Ve
     const Joint& J = joints_[static_cast<std::size_t>(i)];
     double* xr = x + J.ref_offset;
     if (J.ref_order == 2) advance_reference<2>(J.ref_Phi, J.ref_Gamma, in.r[i], xr);
-    else advance_reference<3>(J.ref_Phi, J.ref_Gamma, in.r[i], xr);  // W_m has order 2 or 3
+    else advance_reference<3>(J.ref_Phi, J.ref_Gamma, in.r[i], xr);
     double* w = xr + J.ref_order;
     w[0] = J.w_phi * w[0] + J.w_gamma * v_[i];
     w[1] = J.w_phi * w[1] + J.w_gamma * q[i];
