@@ -2,10 +2,19 @@
 // the same argument, which GCC fuses into one call of glibc's sincos): the largest single cost of
 // a sampled run (docs/runtime.md, "Not done yet"). Once with independent calls, once with each
 // call's angle made from the last result, as RK4's stages make theirs.
+// Then two angles at a time, as the arm's stages need them: glibc's scalar calls against its
+// vector functions (libmvec, two lanes), which could serve both angles in one call each.
 // Run: build/release/bench/mrac_bench --benchmark_filter=libm
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#if defined(MRAC_BENCH_LIBMVEC)
+#include <emmintrin.h>
+// glibc's two-lane SSE sine and cosine (the vector ABI's names; declared by no header).
+extern "C" __m128d _ZGVbN2v_sin(__m128d);
+extern "C" __m128d _ZGVbN2v_cos(__m128d);
+#endif
 
 namespace {
 
@@ -26,7 +35,58 @@ void libm_sincos_dependent(benchmark::State& state) {
   }
 }
 
+// Each step's two angles made from the last step's sines and cosines.
+void libm_two_angles_dependent(benchmark::State& state) {
+  double a = 0.1, b = 0.2;
+  for (auto _ : state) {
+    const double s1 = std::sin(a), c1 = std::cos(a), s2 = std::sin(b), c2 = std::cos(b);
+    a = 0.5 + 0.1 * s1 * c2;
+    b = 0.3 + 0.1 * s2 * c1;
+    benchmark::DoNotOptimize(a);
+    benchmark::DoNotOptimize(b);
+  }
+}
+
+#if defined(MRAC_BENCH_LIBMVEC)
+// The same recurrence with both angles in one call of the vector sine and one of the cosine.
+void libm_two_angles_dependent_libmvec(benchmark::State& state) {
+  __m128d x = _mm_set_pd(0.2, 0.1);  // lanes: a, b
+  const __m128d offset = _mm_set_pd(0.3, 0.5), scale = _mm_set1_pd(0.1);
+  for (auto _ : state) {
+    const __m128d s = _ZGVbN2v_sin(x), c = _ZGVbN2v_cos(x);
+    x = _mm_add_pd(offset, _mm_mul_pd(scale, _mm_mul_pd(s, _mm_shuffle_pd(c, c, 1))));
+    benchmark::DoNotOptimize(x);
+  }
+}
+
+// How far the vector sine is from the scalar one, in units in the last place, over [-4, 4] rad
+// (counters: the largest distance and the fraction of arguments where the bits differ).
+void libm_libmvec_sine_ulps(benchmark::State& state) {
+  double worst = 0, differ = 0;
+  const int n = 100000;
+  for (auto _ : state) {
+    worst = 0;
+    differ = 0;
+    for (int i = 0; i < n; ++i) {
+      const double x = -4 + 8.0 * i / n, scalar = std::sin(x);
+      double lanes[2];
+      _mm_storeu_pd(lanes, _ZGVbN2v_sin(_mm_set1_pd(x)));
+      if (lanes[0] == scalar) continue;
+      differ += 1;
+      worst = std::max(worst, std::abs(lanes[0] - scalar) / std::abs(std::nextafter(scalar, 2.0 * scalar) - scalar));
+    }
+  }
+  state.counters["max_ulp"] = worst;
+  state.counters["differ"] = differ / n;
+}
+#endif
+
 }  // namespace
 
 BENCHMARK(libm_sincos_independent);
 BENCHMARK(libm_sincos_dependent);
+BENCHMARK(libm_two_angles_dependent);
+#if defined(MRAC_BENCH_LIBMVEC)
+BENCHMARK(libm_two_angles_dependent_libmvec);
+BENCHMARK(libm_libmvec_sine_ulps)->Iterations(1);
+#endif
