@@ -188,8 +188,10 @@ class ClosedLoop {
   // with the applied torque u_applied_; the controller's part of dx is the caller's.
   void plant_derivative(const double* x, double* dx) {
     if (closed_form_) {
-      for (int i = 0; i < n_; ++i) rhs_[i] = frictional_ ? u_applied_[i] - plant_friction(d_.robot, i, qdot_[i]) : u_applied_[i];
-      model_->forward_dynamics(theta_plant_, q_, qdot_, rhs_, vel_);
+      if (frictional_) {
+        for (int i = 0; i < n_; ++i) rhs_[i] = u_applied_[i] - plant_friction(d_.robot, i, qdot_[i]);
+      }
+      model_->forward_dynamics(theta_plant_, q_, qdot_, frictional_ ? rhs_ : u_applied_, vel_);
     } else {
       model_->mass_matrix(theta_plant_, q_, D_);
       model_->coriolis(theta_plant_, q_, qdot_, C_);
@@ -667,7 +669,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
 
   // Reused across segments, sized once: nothing on the integration path allocates per step.
   std::vector<double> times;
-  std::vector<bool> is_output;
+  std::vector<unsigned char> is_output;  // not vector<bool>: its bit packing costs ~2 % of a tuning run
   times.reserve(static_cast<std::size_t>(n_out) + 3);
   is_output.reserve(static_cast<std::size_t>(n_out) + 3);
   odeint::runge_kutta4<State> rk4;
@@ -678,8 +680,10 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
       const double t0 = bounds[k], t1 = bounds[k + 1];
       // Times for this segment: its ends plus the output times inside; flags mark outputs.
-      times.assign(1, t0);
-      is_output.assign(1, false);
+      times.clear();
+      times.push_back(t0);
+      is_output.clear();
+      is_output.push_back(false);
       while (next_out <= n_out) {
         const double t_out = static_cast<double>(next_out) * s.output_interval;
         if (t_out > t1 + 1e-9 * std::max(1.0, t1)) break;
