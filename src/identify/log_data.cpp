@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "common/error.h"
 #include "identify/signal.h"
@@ -131,12 +132,19 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
     const double mean = (t[rows - 1] - t[0]) / static_cast<double>(rows - 1);
     log.dt = mean;
     if (needs_even) {
+      // Against the median step, which a few dropped samples do not move (the mean would, and
+      // would put the blame on an ordinary step).
+      std::vector<double> steps(static_cast<std::size_t>(rows - 1));
+      for (Eigen::Index i = 1; i < rows; ++i) steps[static_cast<std::size_t>(i - 1)] = t[i] - t[i - 1];
+      std::vector<double> sorted = steps;
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+      const double median = sorted[sorted.size() / 2];
       for (Eigen::Index i = 1; i < rows; ++i) {
-        const double step = t[i] - t[i - 1];
-        if (std::abs(step - mean) > 0.01 * mean)
+        const double step = steps[static_cast<std::size_t>(i - 1)];
+        if (std::abs(step - median) > 0.01 * median)
           fail(spec.file + ":" + std::to_string(lines[static_cast<std::size_t>(i)]) + ":" +
                    std::to_string(table.index(spec.t) + 1),
-               "uneven time step " + format_number(step) + " s (mean " + format_number(mean) +
+               "uneven time step " + format_number(step) + " s (median " + format_number(median) +
                    " s, tolerance 1 %): filtering and differentiation need a uniform grid; set "
                    "identify.preprocess.resample_dt");
       }
@@ -177,10 +185,14 @@ ProcessedLog process_log(const RawLog& raw, const PreprocessSpec& pre, int min_s
   if (!has_qdd) qdd = differentiate(qd, log.dt);
 
   std::vector<Eigen::Index> keep;
-  const double lo = t[0] + pre.trim, hi = t[t.size() - 1] - pre.trim;
+  // Times from the first sample: a log stamped in UNIX time (1.7e9 s) trims as one from 0. The
+  // tolerance absorbs the rounding of the differences, a few ulps of the absolute times.
+  const double span = t[t.size() - 1] - t[0], lo = pre.trim, hi = span - pre.trim;
+  const double tol = 1e-9 * std::max(1.0, span) + 4 * std::numeric_limits<double>::epsilon() * std::abs(t[0]);
   int counter = 0;
   for (Eigen::Index i = 0; i < t.size(); ++i) {
-    if (t[i] < lo - 1e-9 * std::abs(lo) || t[i] > hi + 1e-9 * std::abs(hi)) continue;
+    const double since_start = t[i] - t[0];
+    if (since_start < lo - tol || since_start > hi + tol) continue;
     if (counter++ % pre.decimate == 0) keep.push_back(i);
   }
   if (static_cast<int>(keep.size()) < min_samples)

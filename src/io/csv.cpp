@@ -1,8 +1,10 @@
 #include "io/csv.h"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -19,13 +21,49 @@ std::string trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-std::vector<std::string> split(const std::string& line) {
+// The fields of one line: separated by commas, trimmed; a field in double quotes (as spreadsheets
+// and pandas' QUOTE_ALL write them) is taken without its quotes, "" inside standing for one quote
+// and commas inside belonging to the field. unterminated: set when a quote is never closed.
+std::vector<std::string> split(const std::string& line, bool& unterminated) {
   std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) fields.push_back(trim(field));
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  unterminated = false;
+  std::size_t i = 0;
+  while (true) {
+    std::string field;
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    if (i < line.size() && line[i] == '"') {
+      ++i;
+      bool closed = false;
+      while (i < line.size()) {
+        if (line[i] == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+          field += '"';
+          i += 2;
+        } else if (line[i] == '"') {
+          closed = true;
+          ++i;
+          break;
+        } else {
+          field += line[i++];
+        }
+      }
+      if (!closed) unterminated = true;
+      while (i < line.size() && line[i] != ',') field += line[i++];  // after the quotes: kept, so it fails
+      fields.push_back(trim(field));
+    } else {
+      const std::size_t comma = line.find(',', i);
+      fields.push_back(trim(line.substr(i, comma == std::string::npos ? std::string::npos : comma - i)));
+      i = comma == std::string::npos ? line.size() : comma;
+    }
+    if (i >= line.size()) break;
+    ++i;  // the comma
+  }
   return fields;
+}
+
+// A comment line: its first non-blank character is '#' (loggers write their settings so).
+bool is_comment(const std::string& line) {
+  const auto b = line.find_first_not_of(" \t\r");
+  return b != std::string::npos && line[b] == '#';
 }
 
 std::string where(const std::string& source, std::size_t line, std::size_t column) {
@@ -77,21 +115,59 @@ void refuse_other_separator(const std::string& header, std::istream& rest, const
                "fields and '.' in numbers)");
 }
 
+namespace {
+
+// Beyond any logged SI quantity (a nanosecond UNIX time is 1.7e18): a value past it is a logging
+// fault, and its square would overflow the solvers' sums of squares.
+constexpr double kMaxMagnitude = 1e100;
+
+// A number as C's strtod writes and reads it, a leading '+' included (printf's %+e).
+bool parse_number(const std::string& f, double& value) {
+  const char* b = f.data();
+  const char* e = f.data() + f.size();
+  if (b != e && *b == '+' && b + 1 != e && b[1] != '-' && b[1] != '+') ++b;
+  const auto result = std::from_chars(b, e, value);
+  return b != e && result.ec == std::errc() && result.ptr == e;
+}
+
+// One more field than the header, the last one empty: a trailing comma, as many loggers write.
+void drop_trailing_empty(std::vector<std::string>& fields, std::size_t expected) {
+  if (fields.size() == expected + 1 && fields.back().empty()) fields.pop_back();
+}
+
+std::vector<std::string> split_checked(const std::string& line, const std::string& at) {
+  bool unterminated = false;
+  auto fields = split(line, unterminated);
+  if (unterminated) fail(at, "a quoted field is not closed (a '\"' without its pair)");
+  return fields;
+}
+
+}  // namespace
+
 CsvTable parse_csv(const std::string& text_in, const std::string& source) {
   CsvTable table;
   table.source = source;
   // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first name.
-  const std::string text = text_in.rfind("\xEF\xBB\xBF", 0) == 0 ? text_in.substr(3) : text_in;
+  std::string text = text_in.rfind("\xEF\xBB\xBF", 0) == 0 ? text_in.substr(3) : text_in;
+  // Line ends of classic Mac OS (CR alone): each CR ends a line.
+  if (text.find('\n') == std::string::npos) std::replace(text.begin(), text.end(), '\r', '\n');
   std::istringstream in(text);
   std::string line;
   std::size_t line_number = 0;
+  bool found = false;
   while (std::getline(in, line)) {
     ++line_number;
-    if (!trim(line).empty()) break;
+    if (!trim(line).empty() && !is_comment(line)) {
+      found = true;
+      break;
+    }
   }
-  if (trim(line).empty()) fail(source, "empty file: expected a header line and data rows");
-  table.header = split(line);
+  if (!found) fail(source, "empty file: expected a header line and data rows ('#' lines are comments)");
+  table.header = split_checked(line, where(source, line_number, 1));
   if (table.header.size() == 1) refuse_other_separator(line, in, where(source, line_number, 1));
+  // A header that ends with a comma: the rows end with one too (or not); the empty name is dropped.
+  const bool trailing_comma = table.header.size() > 1 && table.header.back().empty();
+  if (trailing_comma) table.header.pop_back();
   for (std::size_t j = 0; j < table.header.size(); ++j) {
     if (table.header[j].empty()) fail(where(source, line_number, j + 1), "empty column name in header");
     for (std::size_t k = 0; k < j; ++k)
@@ -101,24 +177,30 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source) {
   table.columns.assign(table.header.size(), {});
   while (std::getline(in, line)) {
     ++line_number;
-    if (trim(line).empty()) continue;
-    const auto fields = split(line);
-    if (fields.size() != table.header.size())
+    if (trim(line).empty() || is_comment(line)) continue;
+    auto fields = split_checked(line, where(source, line_number, 1));
+    drop_trailing_empty(fields, table.header.size());
+    if (fields.size() != table.header.size()) {
+      // Decimal commas split each number in two: many more fields, and no decimal point anywhere.
+      const bool decimal_commas = fields.size() >= table.header.size() + (table.header.size() + 1) / 2 &&
+                                  line.find('.') == std::string::npos && has_decimal_comma(line);
       fail(where(source, line_number, std::min(fields.size(), table.header.size()) + 1),
            "row has " + std::to_string(fields.size()) + " fields, the header has " +
                std::to_string(table.header.size()) +
-               (fields.size() > table.header.size() && has_decimal_comma(line)
-                    ? " (decimal commas? numbers must use '.' as the decimal point)"
-                    : ""));
+               (decimal_commas ? " (decimal commas? numbers must use '.' as the decimal point)" : ""));
+    }
     for (std::size_t j = 0; j < fields.size(); ++j) {
       const std::string& f = fields[j];
       double value = 0;
-      const auto result = std::from_chars(f.data(), f.data() + f.size(), value);
-      if (f.empty() || result.ec != std::errc() || result.ptr != f.data() + f.size())
+      if (!parse_number(f, value))
         fail(where(source, line_number, j + 1),
              "column \"" + table.header[j] + "\": \"" + f.substr(0, 40) + "\" is not a number");
       if (!std::isfinite(value))
         fail(where(source, line_number, j + 1), "column \"" + table.header[j] + "\": value must be finite");
+      if (std::abs(value) > kMaxMagnitude)
+        fail(where(source, line_number, j + 1),
+             "column \"" + table.header[j] + "\": " + f.substr(0, 40) +
+                 " is beyond 1e100 in magnitude: not a measurement in SI units (a logging fault?)");
       table.columns[j].push_back(value);
     }
     table.lines.push_back(line_number);
@@ -128,6 +210,8 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source) {
 }
 
 CsvTable read_csv(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) fail(path, "is a directory, not a CSV file");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open file for reading");
   std::ostringstream buffer;

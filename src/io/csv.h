@@ -21,8 +21,12 @@ struct CsvTable {
   std::size_t index(const std::string& name) const;
 };
 
-// Reads a comma-separated file with a header line. Every field must be a finite number; every
-// row must have as many fields as the header; at least one data row.
+// Reads a comma-separated file with a header line. Every field must be a finite number of at most
+// 1e100 in magnitude (a leading '+' allowed); every row must have as many fields as the header;
+// at least one data row. Taken as real loggers and spreadsheets write them: a UTF-8 byte-order
+// mark, CRLF or CR-only line ends, blank lines, lines whose first non-blank character is '#'
+// (comments, anywhere), fields in double quotes ("" for a quote inside), and a trailing comma
+// on the header or on the rows. Throws InputError naming file:line:column and the rule broken.
 CsvTable read_csv(const std::string& path);
 CsvTable parse_csv(const std::string& text, const std::string& source);
 

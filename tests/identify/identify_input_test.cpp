@@ -24,11 +24,11 @@ std::string error_of(const std::string& dir, const std::string& body) {
   return "";
 }
 
-std::string good_log_text(int rows, double dt = 0.01) {
+std::string good_log_text(int rows, double dt = 0.01, double t0 = 0) {
   std::string s = "time,pos1,pos2,tau1,tau2\n";
   for (int i = 0; i < rows; ++i) {
     const double t = i * dt;
-    s += std::to_string(t) + "," + std::to_string(std::sin(t)) + "," + std::to_string(std::cos(2 * t)) + ",1,2\n";
+    s += std::to_string(t0 + t) + "," + std::to_string(std::sin(t)) + "," + std::to_string(std::cos(2 * t)) + ",1,2\n";
   }
   return s;
 }
@@ -74,6 +74,26 @@ TEST_F(IdentifyInput, NonMonotonicTimeNamesLineAndColumn) {
 
 TEST_F(IdentifyInput, MismatchedColumnCountNamesLine) {
   expect_log_error("time,pos1,pos2,tau1,tau2\n0,0,0,0,0\n0.01,0,0,0\n", {"arm.csv:3:", "row has 4 fields"});
+}
+
+// A log stamped in UNIX time trims as the same log from 0: 0.48 s off each end of 0.99 s leaves
+// too few samples either way (with a tolerance relative to the absolute times, 1.7 s, it trimmed
+// nothing).
+TEST_F(IdentifyInput, TrimCountsFromTheFirstSampleOfAUnixTimeLog) {
+  expect_log_error(good_log_text(100, 0.01, 1.7e9), {"arm.csv", "too few samples", "after resampling, trimming"},
+                   kLog + std::string(R"(, "preprocess": {"trim": 0.48})"));
+}
+
+// Ten dropped samples: the error names the step across the gap, not an ordinary one that the
+// gap's weight in the mean would push past 1 %.
+TEST_F(IdentifyInput, AnUnevenStepIsTheOneAcrossTheGap) {
+  std::string s = "time,pos1,pos2,tau1,tau2\n";
+  for (int i = 0; i < 120; ++i) {
+    if (i >= 60 && i < 70) continue;
+    s += std::to_string(i * 0.01) + "," + std::to_string(std::sin(i * 0.01)) + ",0,1,2\n";
+  }
+  expect_log_error(s, {"arm.csv:62:1:", "uneven time step 0.1", "median"},
+                   kLog + std::string(R"(, "preprocess": {"filter": {"order": 2, "cutoff": 5}})"));
 }
 
 TEST_F(IdentifyInput, TooFewSamplesIsRefused) {

@@ -1,0 +1,88 @@
+// The CSV reader on what real loggers and spreadsheets write (comments, quotes, a '+' sign,
+// trailing commas, CR-only line ends): the same numbers and line numbers as the plain file; and
+// the faults it must name: an unclosed quote, a value no SI measurement reaches, a directory.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "common/error.h"
+#include "io/csv.h"
+#include "test_util.h"
+
+namespace mrac {
+namespace {
+
+// The plain form: every variant below must read as this (values and file line numbers).
+const char* kPlain = "t,q1,tau1\n0,0.5,-1.25\n0.01,0.25,3e-2\n";
+
+void expect_same_table(const CsvTable& got, const std::vector<std::size_t>& lines, const std::string& what) {
+  const CsvTable want = parse_csv(kPlain, "plain.csv");
+  ASSERT_EQ(got.header, want.header) << what;
+  ASSERT_EQ(got.rows(), want.rows()) << what;
+  for (std::size_t j = 0; j < want.columns.size(); ++j) EXPECT_EQ(got.columns[j], want.columns[j]) << what;
+  EXPECT_EQ(got.lines, lines) << what;
+}
+
+TEST(CsvReader, ReadsWhatLoggersAndSpreadsheetsWrite) {
+  expect_same_table(parse_csv("# rig A, firmware 1.2\nt,q1,tau1\n0,0.5,-1.25\n# pause\n0.01,0.25,3e-2\n", "c.csv"),
+                    {3, 5}, "comments");
+  expect_same_table(parse_csv("  # indented comment\nt,q1,tau1\n0,0.5,-1.25\n0.01,0.25,3e-2\n# end\n", "c.csv"),
+                    {3, 4}, "indented and final comments");
+  expect_same_table(parse_csv("\"t\",\"q1\",\"tau1\"\n\"0\",\"0.5\",\"-1.25\"\n\"0.01\",\"0.25\",\"3e-2\"\n", "q.csv"),
+                    {2, 3}, "quoted fields");
+  expect_same_table(parse_csv("t,q1,tau1\n+0,+0.5,-1.25\n+1.0E-02,+2.5e-01,+3e-2\n", "p.csv"), {2, 3}, "'+' signs");
+  expect_same_table(parse_csv("t,q1,tau1,\n0,0.5,-1.25,\n0.01,0.25,3e-2,\n", "tc.csv"), {2, 3}, "trailing commas");
+  expect_same_table(parse_csv("t,q1,tau1\n0,0.5,-1.25,\n0.01,0.25,3e-2,\n", "tc.csv"), {2, 3}, "rows' trailing commas");
+  expect_same_table(parse_csv("t,q1,tau1\r0,0.5,-1.25\r0.01,0.25,3e-2\r", "cr.csv"), {2, 3}, "CR-only line ends");
+  expect_same_table(parse_csv("\xEF\xBB\xBFt,q1,tau1\r\n\r\n0,0.5,-1.25\r\n0.01,0.25,3e-2\r\n", "b.csv"), {3, 4},
+                    "byte-order mark, CRLF, a blank line");
+}
+
+TEST(CsvReader, AQuotedHeaderNameKeepsItsCommaAndQuote) {
+  const CsvTable t = parse_csv("\"q1, rad\",\"tau \"\"1\"\"\"\n1,2\n", "q.csv");
+  ASSERT_EQ(t.header.size(), 2u);
+  EXPECT_EQ(t.header[0], "q1, rad");
+  EXPECT_EQ(t.header[1], "tau \"1\"");
+}
+
+void expect_error(const std::string& text, const std::string& where, const std::string& rule) {
+  try {
+    parse_csv(text, "log.csv");
+    ADD_FAILURE() << "accepted: " << text;
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(where), std::string::npos) << m;
+    EXPECT_NE(m.find(rule), std::string::npos) << m;
+  }
+}
+
+TEST(CsvReader, NamesTheFaultsItRefuses) {
+  expect_error("t,q1\n0,\"0.5\n", "log.csv:2:1", "quoted field is not closed");
+  expect_error("t,q1\n0,1e101\n", "log.csv:2:2", "beyond 1e100");
+  expect_error("t,q1\n0,-1e101\n", "log.csv:2:2", "beyond 1e100");
+  expect_error("t,q1\n0,+-1\n", "log.csv:2:2", "\"+-1\" is not a number");
+  expect_error("# only a comment\n", "log.csv", "empty file");
+  // Integers with one field too many: no decimal commas to suggest.
+  expect_error("a,b,c,d\n1,2,3,4,5\n", "log.csv:2:5", "row has 5 fields, the header has 4");
+  expect_error("a,b,c,d\n1,2,3,4,5\n", "log.csv:2:5", "the header has 4");
+  expect_error("a,b,c,d\n0,5,1,25,2,0,3,5\n", "log.csv:2:5", "decimal commas?");
+  try {
+    parse_csv("a,b,c,d\n1,2,3,4,5\n", "log.csv");
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).find("decimal"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CsvReader, ADirectoryIsNotACsvFile) {
+  const std::string dir = testing::temp_dir("csv_directory");
+  try {
+    read_csv(dir);
+    ADD_FAILURE() << "a directory was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace mrac
