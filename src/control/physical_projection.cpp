@@ -163,6 +163,12 @@ void BoundQp::solve(int k, double tol) {
     }
     for (int inner = 0; inner < k + 1; ++inner) {
       solve_passive(k);
+      bool finite = true;
+      for (int a = 0; a < k; ++a) finite = finite && std::isfinite(s[a]);
+      if (!finite) {  // a passive set the ridge could not keep regular: no cut acts
+        for (int a = 0; a < k; ++a) l[a] = 0;
+        return;
+      }
       double alpha = 1;
       int blocking = -1;
       for (int a = 0; a < k; ++a)
@@ -202,6 +208,7 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
   theta_.setZero(K_.rows());  // sized here: the first projection must not allocate (step() in the runtime)
   cut_support_.assign(static_cast<std::size_t>(cuts), -1);
   cut_width_.assign(static_cast<std::size_t>(cuts), 0);
+  cut_box_.assign(static_cast<std::size_t>(cuts), -1);
   cut_qp_.reserve(static_cast<int>(cuts));
 }
 
@@ -253,6 +260,7 @@ int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box) {
     if (!(metric > 0)) return;  // not adapted in any direction that changes it
     cut_target_[k] = target, cut_metric_[k] = metric, cut_support_[static_cast<std::size_t>(k)] = support;
     cut_width_[static_cast<std::size_t>(k)] = width;
+    cut_box_[static_cast<std::size_t>(k)] = -1;
     ++k;
   };
   double g[10];
@@ -281,12 +289,17 @@ int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box) {
     const double reach = kBoxTolerance * delta_[j];
     const bool up = theta_[j] > upper_[j] + delta_[j] + reach, down = theta_[j] < lower_[j] - delta_[j] - reach;
     if (!(gamma_[j] > 0) || (!up && !down)) continue;
+    // A box already cut, still outside by the QP's tolerance: a second copy of its plane would
+    // make the multipliers' matrix singular (and a real arm's run went to NaN so).
+    const int code = 2 * static_cast<int>(j) + (up ? 1 : 0);
+    if (std::find(cut_box_.begin(), cut_box_.begin() + k, code) != cut_box_.begin() + k) continue;
     const double sign = up ? -1.0 : 1.0;  // inward
     cut_normal_.col(k) = sign * K_.row(j).transpose();
     cut_gnormal_.col(k) = sign * G_.col(j);
     cut_target_[k] = up ? -(upper_[j] + delta_[j]) : lower_[j] - delta_[j];
     cut_metric_[k] = gamma_[j];
     cut_support_[static_cast<std::size_t>(k)] = -1;  // dense
+    cut_box_[static_cast<std::size_t>(k)] = code;
     ++k;
   }
   return k;
@@ -311,7 +324,12 @@ bool ChainPhysicalProjection::project(double* pi_ptr, bool box) {
       cut_qp_.b[a] = (cut_normal_.col(a).dot(origin_) - cut_target_[a]) / (sa * reference);
       if (a < first) continue;  // the metric of earlier cuts is unchanged: only the new rows
       for (int b = 0; b <= a; ++b) {
-        double v = a == b ? cut_metric_[a] : 0.0;  // two boxes: Gamma_pi-orthogonal
+        // Two boxes: k_i^T Gamma_pi k_j = Gamma_ij, so planes of different parameters are
+        // orthogonal and the lower and upper planes of one are opposite.
+        const int box_a = cut_box_[static_cast<std::size_t>(a)], box_b = cut_box_[static_cast<std::size_t>(b)];
+        double v = a == b ? cut_metric_[a]
+                   : box_a >= 0 && box_b >= 0 && box_a / 2 == box_b / 2 ? -cut_metric_[a]
+                                                                         : 0.0;
         const int sb = cut_support_[static_cast<std::size_t>(b)], sa_ = cut_support_[static_cast<std::size_t>(a)];
         const int sparse = sa_ >= 0 ? a : sb >= 0 ? b : -1, other = sparse == a ? b : a;
         if (sparse >= 0) {
@@ -326,6 +344,10 @@ bool ChainPhysicalProjection::project(double* pi_ptr, bool box) {
     pi = origin_;
     for (int a = 0; a < k; ++a)
       if (cut_qp_.l[a] > 0) pi += (cut_qp_.l[a] * reference / std::sqrt(cut_metric_[a])) * cut_gnormal_.col(a);
+    if (!std::isfinite(pi.sum())) {  // never expected: the estimate is kept rather than lost
+      pi = origin_;
+      return false;
+    }
     first = k;
     k = add_cuts(pi_ptr, k, true);
     if (k == first) break;  // in the set (or out of storage)

@@ -92,6 +92,7 @@ class ChainPhysicalProjection {
   Eigen::MatrixXd cut_normal_, cut_gnormal_;
   Eigen::VectorXd cut_target_, cut_metric_, origin_;
   std::vector<int> cut_support_, cut_width_;
+  std::vector<int> cut_box_;  // a box cut's 2 j + (1 for the upper bound), else -1
   BoundQp cut_qp_;
   int rounds_ = 0;
   int add_cuts(const double* pi, int k, bool box);

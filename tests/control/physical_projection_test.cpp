@@ -95,6 +95,22 @@ TEST(BoundQp, SolutionsSatisfyTheOptimalityConditions) {
   }
 }
 
+// A passive set the ridge cannot keep regular (an indefinite matrix, as duplicated or
+// mis-scaled cuts make): no multiplier at all rather than infinite ones (a UR10e's hybrid run went
+// from such a solve to NaN estimates).
+TEST(BoundQp, AnIndefiniteMatrixGivesFiniteMultipliers) {
+  BoundQp qp;
+  qp.reserve(4);
+  // Two pivots clamped to 1e-150 each: the step overflows (it did, before the check).
+  qp.M.topLeftCorner(3, 3) << 1, 2, 2, 2, 1, 2, 2, 2, 1;
+  qp.b.head(3) << -1, -1, -1;
+  qp.solve(3, 1e-12);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_TRUE(std::isfinite(qp.l[a])) << a;
+    EXPECT_GE(qp.l[a], 0) << a;
+  }
+}
+
 Design ur5_design(const std::function<void(Json&)>& edit = {}) {
   Json j = Json::parse(read_text(source_path("data/examples/arms/ur5_mrac.json")));
   j["robot"]["urdf"]["file"] = source_path("data/examples/arms/ur5_like.urdf");
