@@ -6,7 +6,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -14,6 +16,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <string_view>
 
 #include "common/error.h"
 
@@ -61,11 +64,78 @@ std::string element_of(const std::string& detail) {
   return detail.rfind(prefix, 0) == 0 ? "in <" + detail.substr(prefix.size()) + ">" : detail;
 }
 
+std::string at_line(const std::string& source, const tinyxml2::XMLElement& e) {
+  return e.GetLineNum() > 0 ? source + ":" + std::to_string(e.GetLineNum()) : source;
+}
+
+// One finite number, all of the text, as urdfdom reads one: leading blanks and '+' allowed.
+bool finite_number(std::string_view text) {
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front()))) text.remove_prefix(1);
+  if (text.size() > 1 && text.front() == '+' && text[1] != '-' && text[1] != '+') text.remove_prefix(1);
+  double value = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), value);
+  return !text.empty() && r.ec == std::errc() && r.ptr == text.data() + text.size() && std::isfinite(value);
+}
+
+// Numbers separated by blanks, `count` of them, each finite.
+bool finite_numbers(std::string_view text, int count) {
+  int found = 0;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    if (i == text.size()) break;
+    std::size_t j = i;
+    while (j < text.size() && !std::isspace(static_cast<unsigned char>(text[j]))) ++j;
+    if (!finite_number(text.substr(i, j - i))) return false;
+    ++found;
+    i = j;
+  }
+  return found == count;
+}
+
+// What urdfdom would take silently: an element of xacro (a template, not a URDF: an included
+// gripper's mass would vanish), and a malformed number in <inertial>, which urdfdom reads as 0
+// (the error would then blame the physics, "mass must be > 0 (got 0)", not the text).
+void check_elements(const tinyxml2::XMLElement& e, const std::string& source) {
+  const std::string name = e.Name();
+  if (name.rfind("xacro:", 0) == 0)
+    fail(at_line(source, e), "<" + name + "> is xacro: the file is a template, not a URDF; expand it first "
+                             "(xacro robot.urdf.xacro > robot.urdf)");
+  for (const tinyxml2::XMLAttribute* a = e.FirstAttribute(); a; a = a->Next()) {
+    const std::string value = a->Value();
+    if (value.find("${") != std::string::npos || value.find("$(") != std::string::npos)
+      fail(at_line(source, e), "<" + name + "> " + a->Name() + "=\"" + value.substr(0, 60) +
+                                   "\" is a xacro expression: expand the file with xacro first");
+  }
+  if (name == "inertial") {
+    const auto require_numbers = [&](const char* element, const char* attribute, int count) {
+      const tinyxml2::XMLElement* child = e.FirstChildElement(element);
+      if (!child) return;
+      const char* text = child->Attribute(attribute);
+      if (text && !finite_numbers(text, count)) {
+        const tinyxml2::XMLElement* link = e.Parent() ? e.Parent()->ToElement() : nullptr;
+        const char* link_name = link && link->Attribute("name") ? link->Attribute("name") : "?";
+        fail(at_line(source, *child), "link '" + std::string(link_name) + "': <" + element + "> " + attribute +
+                                          "=\"" + std::string(text).substr(0, 60) + "\" is not " +
+                                          (count == 1 ? "a finite number" : std::to_string(count) + " finite numbers"));
+      }
+    };
+    require_numbers("mass", "value", 1);
+    require_numbers("origin", "xyz", 3);
+    require_numbers("origin", "rpy", 3);
+    for (const char* c : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) require_numbers("inertia", c, 1);
+  }
+  for (const tinyxml2::XMLElement* c = e.FirstChildElement(); c; c = c->NextSiblingElement()) check_elements(*c, source);
+}
+
 // urdfdom's own parser reports no line, so the XML is checked first by one that does.
 void check_xml(const std::string& xml, const std::string& source) {
   tinyxml2::XMLDocument doc;
   const tinyxml2::XMLError error = doc.Parse(xml.data(), xml.size());
-  if (error == tinyxml2::XML_SUCCESS) return;
+  if (error == tinyxml2::XML_SUCCESS) {
+    if (const tinyxml2::XMLElement* root = doc.RootElement()) check_elements(*root, source);
+    return;
+  }
   const int line = doc.ErrorLineNum();
   std::string rule = "malformed XML: " + describe_xml_error(error);
   // tinyxml2 names the element it was in after "Line number=N: ".

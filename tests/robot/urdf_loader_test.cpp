@@ -470,6 +470,42 @@ TEST(UrdfLoader, TextErrorsNameTheSource) {
   }
 }
 
+// What urdfdom takes silently: a malformed number in <inertial> (read as 0, so that the error
+// blamed the physics) and xacro (an included part's mass would vanish). Each named with its line.
+TEST(UrdfLoader, MalformedInertialNumbersAndXacroAreNamedWithTheirLine) {
+  struct Case {
+    std::string from, to;
+    std::vector<std::string> message;
+  };
+  const std::vector<Case> cases = {
+      {R"(<mass value="2"/>)", R"(<mass value="1,5"/>)", {"pendulum text:13: link 'rod': <mass> value=\"1,5\" is not a finite number"}},
+      {R"(<mass value="2"/>)", R"(<mass value="nan"/>)", {":13: link 'rod': <mass> value=\"nan\""}},
+      {R"(iyy="0.17")", R"(iyy="0.17kg")", {":14: link 'rod': <inertia> iyy=\"0.17kg\" is not a finite number"}},
+      {R"(<origin xyz="0 0 -0.5" rpy="0 0 0"/>)", R"(<origin xyz="0 nan -0.5" rpy="0 0 0"/>)",
+       {":12: link 'rod': <origin> xyz=\"0 nan -0.5\" is not 3 finite numbers"}},
+      {R"(<link name="world"/>)", R"(<link name="world"/><xacro:include filename="$(find arm)/hand.xacro"/>)",
+       {":3: <xacro:include> is xacro", "expand it first"}},
+      {R"(<origin xyz="0 0 1" rpy="0 0 0"/>)", R"(<origin xyz="0 0 1" rpy="0 0 ${pi/2}"/>)",
+       {":6: <origin> rpy=\"0 0 ${pi/2}\" is a xacro expression"}},
+  };
+  for (const Case& c : cases) {
+    std::string text = kPendulum;
+    ASSERT_NE(text.find(c.from), std::string::npos) << c.from;
+    text.replace(text.find(c.from), c.from.size(), c.to);
+    SCOPED_TRACE(c.to);
+    try {
+      parse_urdf(text, "pendulum text", chain_options("world", "rod"));
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      expect_contains(e.what(), c.message);
+    }
+  }
+  // As urdfdom reads numbers: leading blanks and '+' are part of one.
+  std::string text = kPendulum;
+  text.replace(text.find(R"(<mass value="2"/>)"), 17, R"(<mass value=" +2"/>)");
+  EXPECT_EQ(parse_urdf(text, "pendulum text", chain_options("world", "rod")).chain.joints[0].body.mass, 2);
+}
+
 // ---- The physical-inertia rule --------------------------------------------------------------
 
 BodyInertia body_with(double mass, const Eigen::Matrix3d& inertia) {
