@@ -164,7 +164,7 @@ int main(int argc, char** argv) {
   std::string model_design, model_states, model_out;
   auto* model = app.add_subcommand("model", "Print a design's robot model; evaluate its dynamics on a CSV of states");
   model->add_option("design", model_design, "Design file with a robot section")->required();
-  model->add_option("--states", model_states, "CSV with columns q1..qn, qd1..qdn, qdd1..qddn (SI units)");
+  model->add_option("--states", model_states, "CSV with columns q1..qn, qd1..qdn (or qdot1..), qdd1..qddn (or qddot1..) (SI units)");
   model->add_option("--out", model_out, "With --states: write tau1..n, g1..n, D1_1..Dn_n to this CSV");
   model->footer("Read-only. Without --states, prints the joints, limits, standard and base parameters\n"
                 "(with what each base parameter combines) as Markdown on stdout.");

@@ -110,7 +110,7 @@ std::vector<double> usable_candidates(const FilterSpec& filter, const std::vecto
     } else {
       fail(path + "[" + std::to_string(k) + "]",
            "the candidate cutoff " + format_number(c) + " Hz is not below the Nyquist frequency " +
-               format_number(nyquist) + " Hz of " + slowest->file);
+               format_number(nyquist) + " Hz of " + slowest->file + millisecond_hint(slowest->diagnostics));
     }
   }
   std::sort(kept.begin(), kept.end());
@@ -118,7 +118,7 @@ std::vector<double> usable_candidates(const FilterSpec& filter, const std::vecto
   if (kept.empty())
     fail(path, "\"auto\": none of the candidate cutoffs " + list_hz(filter.candidates) +
                    " is below the Nyquist frequency " + format_number(nyquist) + " Hz of " + slowest->file +
-                   "; give a list of cutoffs below it");
+                   millisecond_hint(slowest->diagnostics) + "; give a list of cutoffs below it");
   return kept;
 }
 

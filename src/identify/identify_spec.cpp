@@ -4,6 +4,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "common/error.h"
 #include "common/smooth_sign.h"
@@ -62,6 +65,22 @@ LogSpec read_log(const Node& node, int n, const std::string& directory) {
     log.tau = column_names(c.at("tau"), n);
     if (auto qd = c.find("qdot")) log.qdot = column_names(*qd, n);
     if (auto qdd = c.find("qddot")) log.qddot = column_names(*qdd, n);
+    // One column for two signals (q of two joints, or q and tau) reads the same numbers twice:
+    // a slip of the mapping, never a model.
+    std::vector<std::pair<std::string, std::string>> named{{log.t, c.child_path("t")}};
+    const auto add = [&](const char* key, const std::vector<std::string>& names) {
+      for (std::size_t j = 0; j < names.size(); ++j)
+        named.emplace_back(names[j], c.child_path(key) + "[" + std::to_string(j) + "]");
+    };
+    add("q", log.q);
+    add("tau", log.tau);
+    add("qdot", log.qdot);
+    add("qddot", log.qddot);
+    for (std::size_t a = 0; a < named.size(); ++a)
+      for (std::size_t b = 0; b < a; ++b)
+        require(named[a].first != named[b].first, named[a].second,
+                "names column \"" + named[a].first + "\", already named by " + named[b].second +
+                    ": each signal needs its own column");
     c.finish();
   }
   log.sign = Eigen::VectorXd::Ones(n);

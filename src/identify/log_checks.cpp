@@ -222,6 +222,12 @@ double correlation_at(const Eigen::VectorXd& v, const Eigen::VectorXd& dx, int l
 
 }  // namespace
 
+std::string millisecond_hint(const LogDiagnostics& d) {
+  if (!(d.median_dt >= kMillisecondStep)) return "";
+  return " (its median time step is " + num(d.median_dt) +
+         " s: are the times in milliseconds? the toolkit reads t in seconds)";
+}
+
 std::vector<std::size_t> non_stale_rows(const Eigen::MatrixXd& q) {
   std::vector<std::size_t> keep;
   for (Eigen::Index i = 0; i < q.rows(); ++i)

@@ -32,6 +32,10 @@ LogDiagnostics diagnose_log(const std::string& file, const std::vector<std::stri
 // is kept).
 std::vector<std::size_t> non_stale_rows(const Eigen::MatrixXd& q);
 
+// For an error about the log's rate: "" or " (its median time step is 10 s: ...milliseconds?)"
+// when the steps are as long as kMillisecondStep, the mark of times logged in milliseconds.
+std::string millisecond_hint(const LogDiagnostics& d);
+
 // The resolution of one column's values: the step d such that most values are x0 + k d for whole
 // k (x0 the smallest value), or 0 when the values are not on such a lattice.
 double value_quantum(const Eigen::VectorXd& x);

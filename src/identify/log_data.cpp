@@ -174,7 +174,7 @@ ProcessedLog process_log(const RawLog& raw, const PreprocessSpec& pre, int min_s
     const double fs = 1 / log.dt;
     if (!(pre.filter.cutoff < 0.5 * fs))
       fail(raw.file, "the filter cutoff " + format_number(pre.filter.cutoff) + " Hz is not below the Nyquist frequency " +
-                         format_number(0.5 * fs) + " Hz of this log");
+                         format_number(0.5 * fs) + " Hz of this log" + millisecond_hint(raw.diagnostics));
     const auto sos = butterworth_lowpass(pre.filter.order, pre.filter.cutoff, fs);
     q = filter_columns(sos, q);
     if (pre.filter.torque) tau = filter_columns(sos, tau);
@@ -217,7 +217,7 @@ ProcessedLog load_log(const LogSpec& spec, const PreprocessSpec& pre, int joints
     if (c < raw.nyquist()) fixed.filter.cutoff = std::max(fixed.filter.cutoff, c);
   if (!(fixed.filter.cutoff > 0))
     fail(raw.file, "no candidate filter cutoff (identify.preprocess.filter.cutoff) is below the Nyquist frequency " +
-                       format_number(raw.nyquist()) + " Hz of this log");
+                       format_number(raw.nyquist()) + " Hz of this log" + millisecond_hint(raw.diagnostics));
   return process_log(raw, fixed, min_samples);
 }
 

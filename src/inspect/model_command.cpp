@@ -1,6 +1,9 @@
 #include "inspect/model_command.h"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 
@@ -77,11 +80,16 @@ void evaluate_model(const std::string& design_path, const std::string& states_cs
   if (d.robot.theta.size() != model->num_parameters())
     fail(design_path + ": robot", "needs \"physical\" or \"theta\" to evaluate the dynamics (none given)");
   const CsvTable states = read_csv(states_csv);
+  // qd/qdd, or qdot/qddot as excite's trajectory.csv and scenario.trajectory name them.
+  const auto either = [&states](const std::string& a, const std::string& b) {
+    return &states.column(states.has(b) && !states.has(a) ? b : a);
+  };
   std::vector<const std::vector<double>*> q, qd, qdd;
   for (int i = 1; i <= n; ++i) {
-    q.push_back(&states.column("q" + std::to_string(i)));
-    qd.push_back(&states.column("qd" + std::to_string(i)));
-    qdd.push_back(&states.column("qdd" + std::to_string(i)));
+    const std::string k = std::to_string(i);
+    q.push_back(&states.column("q" + k));
+    qd.push_back(either("qd" + k, "qdot" + k));
+    qdd.push_back(either("qdd" + k, "qddot" + k));
   }
   std::vector<std::string> header;
   for (int i = 1; i <= n; ++i) header.push_back("tau" + std::to_string(i));
@@ -89,8 +97,26 @@ void evaluate_model(const std::string& design_path, const std::string& states_cs
   for (int i = 1; i <= n; ++i)
     for (int j = 1; j <= n; ++j) header.push_back("D" + std::to_string(i) + "_" + std::to_string(j));
   const std::filesystem::path target(out_csv);
+  std::error_code ec;
+  if (std::filesystem::is_directory(target, ec)) fail(out_csv, "is a directory: --out names the CSV file to write");
+  if (!target.parent_path().empty()) {
+    std::filesystem::create_directories(target.parent_path(), ec);
+    if (ec) fail(out_csv, "cannot create its folder: " + ec.message());
+  }
   const std::filesystem::path staging = target.parent_path() / ("." + target.filename().string() + ".partial");
+  // Written aside, then renamed: a failed run leaves neither a partial file nor a changed one.
+  struct Staged {
+    const std::filesystem::path& path;
+    bool done = false;
+    ~Staged() {
+      std::error_code ignored;
+      if (!done) std::filesystem::remove(path, ignored);
+    }
+  } staged{staging};
   {
+    std::FILE* probe = std::fopen(staging.string().c_str(), "w");
+    if (!probe) fail(out_csv, std::string("cannot open for writing: ") + std::strerror(errno));
+    std::fclose(probe);
     CsvWriter out(staging.string(), header);
     Eigen::VectorXd vq(n), vqd(n), vqdd(n), g(n);
     Eigen::MatrixXd D(n, n), C(n, n);
@@ -101,6 +127,9 @@ void evaluate_model(const std::string& design_path, const std::string& states_cs
       model->coriolis(d.robot.theta, vq, vqd, C);
       model->gravity(d.robot.theta, vq, g);
       const Eigen::VectorXd tau = D * vqdd + C * vqd + g;
+      if (!tau.allFinite() || !D.allFinite())
+        fail(states_csv + ":" + std::to_string(states.lines[r]), "the dynamics overflow at this state (a value far "
+                                                                  "beyond the arm's range?)");
       for (int i = 0; i < n; ++i) row[i] = tau[i], row[n + i] = g[i];
       for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) row[2 * n + i * n + j] = D(i, j);
@@ -108,7 +137,9 @@ void evaluate_model(const std::string& design_path, const std::string& states_cs
     }
     out.close();
   }
-  std::filesystem::rename(staging, target);
+  std::filesystem::rename(staging, target, ec);
+  if (ec) fail(out_csv, "cannot write: " + ec.message());
+  staged.done = true;
 }
 
 }  // namespace mrac

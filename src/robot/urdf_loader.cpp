@@ -11,6 +11,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -418,6 +419,8 @@ UrdfChain parse_urdf(const std::string& xml, const std::string& source, const Ur
 }
 
 UrdfChain load_urdf(const std::string& path, const UrdfOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) fail(path, "is a directory, not a URDF file");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, std::string("cannot be read (") + std::strerror(errno) + ")");
   std::ostringstream text;

@@ -14,6 +14,7 @@ using testing::run_mrac;
 using testing::source_path;
 using testing::temp_dir;
 using testing::write_text;
+namespace fs = std::filesystem;
 
 TEST(Cli, SynthPrintsThePaperGains) {
   const auto r = run_mrac("synth " + testing::source_path("data/paper/mrac.json"));
@@ -86,6 +87,32 @@ TEST(Cli, SynthCreatesTheFolderOfOutAndNeedsNoObserver) {
   r = run_mrac("simulate " + dir + "/no_observer.json --out " + dir + "/sim");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("controller.observer: is required for simulation"), std::string::npos) << r.err;
+}
+
+// mrac model --states: the column names of excite's trajectory.csv (qdot, qddot) work as well as
+// qd, qdd; --out's folder is made; a directory as --out, or a state beyond any arm's range, is
+// bad input (exit 2) and leaves no file behind.
+TEST(Cli, ModelStatesTakesEitherNamesAndFailsCleanly) {
+  const std::string dir = temp_dir("cli_model_states");
+  const std::string design = source_path("data/paper/mrac.json");
+  write_text(dir + "/a.csv", "q1,q2,qd1,qd2,qdd1,qdd2\n0.1,0.2,0.3,0.4,0.5,0.6\n");
+  write_text(dir + "/b.csv", "q1,q2,qdot1,qdot2,qddot1,qddot2\n0.1,0.2,0.3,0.4,0.5,0.6\n");
+  auto r = run_mrac("model " + design + " --states " + dir + "/a.csv --out " + dir + "/a_out.csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = run_mrac("model " + design + " --states " + dir + "/b.csv --out " + dir + "/new/sub/b_out.csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(read_text(dir + "/a_out.csv"), read_text(dir + "/new/sub/b_out.csv"));
+  fs::create_directories(dir + "/isdir");
+  r = run_mrac("model " + design + " --states " + dir + "/a.csv --out " + dir + "/isdir");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
+  write_text(dir + "/c.csv", "q1,q2,qd1,qd2,qdd1,qdd2\n0.1,0.2,1e101,1,0.5,0.6\n");
+  r = run_mrac("model " + design + " --states " + dir + "/c.csv --out " + dir + "/c_out.csv");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("c.csv:2:3: column \"qd1\": 1e101 is beyond 1e100"), std::string::npos) << r.err;
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos) << entry.path();
+  EXPECT_FALSE(fs::exists(dir + "/c_out.csv"));
 }
 
 TEST(Cli, HelpAndVersion) {

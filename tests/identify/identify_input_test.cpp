@@ -96,6 +96,21 @@ TEST_F(IdentifyInput, AnUnevenStepIsTheOneAcrossTheGap) {
                    kLog + std::string(R"(, "preprocess": {"filter": {"order": 2, "cutoff": 5}})"));
 }
 
+TEST_F(IdentifyInput, OneColumnForTwoSignalsIsRefused) {
+  write_text(dir + "/arm.csv", good_log_text(100));
+  const std::string message = error_of(
+      dir, R"("log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1", "pos1"], "tau": ["tau1", "tau2"]}})");
+  EXPECT_NE(message.find("identify.log.columns.q[1]: names column \"pos1\", already named by identify.log.columns.q[0]"),
+            std::string::npos)
+      << message;
+}
+
+// Times in milliseconds make the Nyquist frequency absurdly low: the error says why it may be.
+TEST_F(IdentifyInput, ANyquistErrorSuggestsMilliseconds) {
+  expect_log_error(good_log_text(100, 10.0), {"arm.csv", "Nyquist frequency 0.05 Hz", "milliseconds"},
+                   kLog + std::string(R"(, "preprocess": {"filter": {"order": 2, "cutoff": 5}})"));
+}
+
 TEST_F(IdentifyInput, TooFewSamplesIsRefused) {
   expect_log_error(good_log_text(5), {"arm.csv", "too few samples"});
   // Also when trimming leaves too few.
