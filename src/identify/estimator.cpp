@@ -59,6 +59,9 @@ class RowResidual final : public ceres::CostFunction {
       start = 3;
     }
     for (int k = start; k < m_; ++k) r -= w_[k] * u[k];
+    // A trial step far out in log space (e^u overflows): failed, not inf, so that Ceres shrinks
+    // the step without printing a warning of its own.
+    if (!std::isfinite(r)) return false;
     residuals[0] = r;
     if (jacobians && jacobians[0]) {
       double* J = jacobians[0];
@@ -68,6 +71,8 @@ class RowResidual final : public ceres::CostFunction {
         for (int k = 0; k < 3; ++k) J[k] = -(w_[0] * G[0][k] + w_[1] * G[1][k] + w_[2] * G[2][k]);
       }
       for (int k = start; k < m_; ++k) J[k] = -w_[k];
+      for (int k = 0; k < m_; ++k)
+        if (!std::isfinite(J[k])) return false;
     }
     return true;
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -16,6 +17,10 @@
 namespace mrac::identify {
 
 namespace {
+
+// The two-link constraint's boundary, relative: the determinant to theta1 theta2, and theta1 and
+// theta2 to their sum.
+constexpr double kBoundary = 1e-6;
 
 using Json = nlohmann::json;
 
@@ -328,9 +333,18 @@ IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
   if (options.constrain_two_link) {
     const double t1 = est.phi[0], t2 = est.phi[1], t3 = est.phi[2];
     const double margin = (t1 * t2 - t3 * t3) / (t1 * t2);
-    if (margin < 1e-6)
-      result.warnings.push_back("the estimate is on the boundary of the physical set (theta1 theta2 - theta3^2 = " +
-                                format_number(t1 * t2 - t3 * t3) + "): the unconstrained fit is not physical");
+    // On the boundary: the determinant, or theta1 or theta2 itself, negligible (theta1 driven to
+    // 0 by a fit that wants it negative ends at e^{2 u0} ~ 1e-91). There the change of variables'
+    // Jacobian collapses, and the std it maps would claim a nearly exact estimate: made null.
+    const double scale = std::abs(t1) + std::abs(t2);
+    if (!(t1 > kBoundary * scale && t2 > kBoundary * scale && margin >= kBoundary)) {
+      result.warnings.push_back("the estimate is on the boundary of the physical set (theta1 = " + format_number(t1) +
+                                ", theta2 = " + format_number(t2) + ", theta1 theta2 - theta3^2 = " +
+                                format_number(t1 * t2 - t3 * t3) +
+                                "): the unconstrained fit is not physical; theta1..theta3's std are null (the "
+                                "covariance is not defined on the boundary)");
+      for (int k = 0; k < 3; ++k) result.estimate.phi_std[k] = std::numeric_limits<double>::quiet_NaN();
+    }
   }
   for (const auto& group : {&layout.viscous, &layout.coulomb, &layout.armature})
     for (int k : *group)

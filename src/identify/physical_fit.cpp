@@ -69,7 +69,18 @@ struct CompressedResidual {
     }
     for (int i = 0; i < n; ++i)
       for (int k = 0; k < 10; ++k) out[m + 10 * i + k] = prior * (blocks[i][k] - (*x0)[10 * i + k]);
+    // A trial step whose exponentials overflow: failed (Ceres shrinks the step), not inf, which
+    // Ceres would report on stderr.
+    for (int i = 0; i < m + 10 * n; ++i)
+      if (!finite(out[i])) return false;
     return true;
+  }
+
+ private:
+  template <typename T>
+  static bool finite(const T& x) {
+    using std::isfinite;  // ceres::isfinite for Jets, by argument-dependent lookup
+    return isfinite(x);
   }
 };
 

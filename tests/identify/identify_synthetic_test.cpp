@@ -235,6 +235,25 @@ TEST(IdentifySynthetic, PhysicalConstraintKeepsMassMatrixPositiveDefinite) {
   EXPECT_LT(max_relative_error(free.estimate.phi, arm.theta), 1e-6);
 }
 
+// A log whose best fit has theta1 < 0 drives theta1 = e^{2 u0} to 0: on the boundary too, and
+// the std that the vanishing Jacobian would map (0: "exact") is null instead.
+TEST(IdentifySynthetic, AnEstimateDrivenToZeroIsOnTheBoundaryWithNullStd) {
+  const std::string dir = temp_dir("identify_theta1_zero");
+  SyntheticArm arm;
+  arm.theta << -2.0, 1.6667, 0.1, 10.0, 2.5;
+  write_synthetic_log(dir + "/arm.csv", arm, {});
+  Eigen::VectorXd start(5);
+  start << 2, 2, 0.1, 10, 2.5;
+  const std::string body = std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + R"(}, "plots": false)";
+  const auto r = run(dir, start, body);
+  const auto& t = r.estimate.phi;
+  bool boundary = false;
+  for (const auto& w : r.warnings) boundary |= w.find("on the boundary of the physical set") != std::string::npos;
+  EXPECT_TRUE(boundary) << "theta = " << t.head(3).transpose();
+  EXPECT_LT(t[0], 1e-6 * t[1]) << t.head(3).transpose();
+  for (int k = 0; k < 3; ++k) EXPECT_FALSE(r.estimate.phi_std[k] == 0) << k << ": a std of 0 claims an exact estimate";
+}
+
 // A log in another convention (joint 2 reversed, joint 1 shifted by 0.3 rad) mapped back by
 // sign and offset gives the same exact fit: 1e-6 as for the noiseless case.
 TEST(IdentifySynthetic, SignAndOffsetMapALogInAnotherConvention) {
