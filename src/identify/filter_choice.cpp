@@ -251,6 +251,9 @@ FilterSensitivity filter_sensitivity(const std::vector<const RawLog*>& identific
   for (Eigen::Index k = 0; k < phi.size(); ++k) {
     const double z = f.shift_in_std[k];
     if (!std::isfinite(z) || std::abs(z) <= kSensitivityThreshold) continue;
+    // A shift at the rounding of the estimate is no dependence on the cutoff (a log of constant
+    // torque fits to a std of 1e-18, so that a shift of 1e-15 counts hundreds of std).
+    if (std::abs(f.shift[k]) <= kShiftRounding * std::max(std::abs(phi[k]), std::abs(f.phi_second[k]))) continue;
     const std::string& name = setup.layout.names[static_cast<std::size_t>(k)];
     f.flagged.push_back(name);
     f.warnings.push_back("filter cutoff " + format_number(f.cutoff) + " Hz: " + name + " = " + shown(phi[k]) +

@@ -33,6 +33,9 @@ inline constexpr double kSensitivityNyquistShare = 0.9;
 // too-low cutoff inflates its own fit's residual, and so its std, by the bias it causes, which
 // would hide that bias behind the main fit's std.
 inline constexpr double kSensitivityThreshold = 1.0;
+// ... and beyond this share of the estimate's size: below it, a shift is rounding (a few hundred
+// ulps of 1e-16), whatever its number of std.
+inline constexpr double kShiftRounding = 1e-12;
 // The held-out split of every identification log, the same for each: its samples (after trim
 // and decimation) in kValidationBlocks consecutive equal blocks; block b is held out when
 // b % kHeldOutEvery == kHeldOutEvery - 1 (blocks 4 and 8 of 8: 25 %, one in the middle, one at the

@@ -111,6 +111,29 @@ TEST_F(IdentifyInput, ANyquistErrorSuggestsMilliseconds) {
                    kLog + std::string(R"(, "preprocess": {"filter": {"order": 2, "cutoff": 5}})"));
 }
 
+// A log that holds still (constant angles and torques): rank deficient, as reported; its
+// identifiable parameters fit to rounding at both cutoffs, and a shift of a few ulps is no
+// dependence on the cutoff, however many of its tiny std it counts.
+TEST_F(IdentifyInput, AConstantLogRaisesNoCutoffWarning) {
+  std::string s = "time,pos1,pos2,tau1,tau2\n";
+  for (int i = 0; i <= 1200; ++i) s += std::to_string(i * 0.01) + ",0.5,0.3,12.0,3.0\n";
+  write_text(dir + "/arm.csv", s);
+  const std::string text = R"({"robot": {"model": "two_link_planar", "physical": {"masses": [10, 5], "lengths": [1, 1]},
+      "gravity": 9.81},
+    "identify": {"log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}},
+      "preprocess": {"filter": {"order": 4, "cutoff": 5, "torque": false}, "trim": 0.5},
+      "friction": {"viscous": true, "coulomb": true, "smooth_sign": "tanh", "velocity_scale": 0.05},
+      "initial": "ols", "plots": false}})";
+  const Design design = parse_design(text, dir + "/design.json", dir);
+  const auto r = identify::identify(design, identify::read_identify_spec(design));
+  EXPECT_TRUE(r.filter_sensitivity.flagged.empty()) << r.filter_sensitivity.flagged.front();
+  for (const auto& w : r.filter_sensitivity.warnings) ADD_FAILURE() << w;
+  bool rank = false;
+  for (const auto& w : r.warnings)
+    rank |= w.find("rank") != std::string::npos || w.find("not identifiable") != std::string::npos;
+  EXPECT_TRUE(rank) << "a still log must be reported as not exciting";
+}
+
 TEST_F(IdentifyInput, TooFewSamplesIsRefused) {
   expect_log_error(good_log_text(5), {"arm.csv", "too few samples"});
   // Also when trimming leaves too few.
