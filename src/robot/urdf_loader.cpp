@@ -129,12 +129,60 @@ void check_elements(const tinyxml2::XMLElement& e, const std::string& source) {
   for (const tinyxml2::XMLElement* c = e.FirstChildElement(); c; c = c->NextSiblingElement()) check_elements(*c, source);
 }
 
+// A link that is the child of two joints: not a tree (urdfdom keeps one of the two silently, and
+// the message it leads to blames a missing joint).
+void check_one_parent(const tinyxml2::XMLElement& root, const std::string& source) {
+  std::map<std::string, std::string> parent_joint;
+  for (const tinyxml2::XMLElement* j = root.FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const tinyxml2::XMLElement* child = j->FirstChildElement("child");
+    const char* link = child ? child->Attribute("link") : nullptr;
+    const char* name = j->Attribute("name");
+    if (!link) continue;
+    const auto [it, fresh] = parent_joint.emplace(link, name ? name : "?");
+    if (!fresh)
+      fail(at_line(source, *j), "link '" + std::string(link) + "' is the child of joints '" + it->second + "' and '" +
+                                    (name ? name : "?") + "': a URDF is a tree, each link has one parent joint");
+  }
+}
+
+// A number below `e` in any <name> element, or `fallback` when there is none.
+double number_below(const tinyxml2::XMLElement& e, const char* name, double fallback) {
+  for (const tinyxml2::XMLElement* c = e.FirstChildElement(); c; c = c->NextSiblingElement()) {
+    if (std::string(c->Name()) == name && c->GetText()) {
+      const std::string text = c->GetText();
+      if (finite_number(text)) return std::stod(text);
+    }
+    const double below = number_below(*c, name, std::numeric_limits<double>::quiet_NaN());
+    if (!std::isnan(below)) return below;
+  }
+  return fallback;
+}
+
+// A <transmission>'s gear ratio and motor inertia are ROS control's, not urdfdom's: the reflected
+// inertia they imply is a physical fact the model would miss, so it is named (robot.armature).
+void note_transmissions(const tinyxml2::XMLElement& root, const std::string& source, std::vector<std::string>& notes) {
+  for (const tinyxml2::XMLElement* t = root.FirstChildElement("transmission"); t;
+       t = t->NextSiblingElement("transmission")) {
+    const double ratio = number_below(*t, "mechanicalReduction", 1.0), motor = number_below(*t, "motorInertia", 0.0);
+    if (!(motor > 0)) continue;
+    const char* name = t->Attribute("name");
+    notes.push_back(at_line(source, *t) + ": transmission '" + (name ? name : "?") + "': motorInertia " +
+                    format_number(motor) + " kg m^2 through mechanicalReduction " + format_number(ratio) +
+                    " is not read from the URDF: its reflected inertia, " + format_number(ratio * ratio * motor) +
+                    " kg m^2, belongs in robot.armature");
+  }
+}
+
 // urdfdom's own parser reports no line, so the XML is checked first by one that does.
-void check_xml(const std::string& xml, const std::string& source) {
+void check_xml(const std::string& xml, const std::string& source, std::vector<std::string>& notes) {
   tinyxml2::XMLDocument doc;
   const tinyxml2::XMLError error = doc.Parse(xml.data(), xml.size());
   if (error == tinyxml2::XML_SUCCESS) {
-    if (const tinyxml2::XMLElement* root = doc.RootElement()) check_elements(*root, source);
+    if (const tinyxml2::XMLElement* root = doc.RootElement()) {
+      check_elements(*root, source);
+      check_one_parent(*root, source);
+      note_transmissions(*root, source, notes);
+    }
     return;
   }
   const int line = doc.ErrorLineNum();
@@ -165,8 +213,9 @@ class CapturedLog : public console_bridge::OutputHandler {
   std::string text_;
 };
 
-urdf::ModelInterfaceSharedPtr parse_model(const std::string& xml, const std::string& source) {
-  check_xml(xml, source);
+urdf::ModelInterfaceSharedPtr parse_model(const std::string& xml, const std::string& source,
+                                          std::vector<std::string>& notes) {
+  check_xml(xml, source, notes);
   // console_bridge's output handler is process-wide.
   static std::mutex mutex;
   const std::lock_guard<std::mutex> lock(mutex);
@@ -414,8 +463,11 @@ class Extractor {
 }  // namespace
 
 UrdfChain parse_urdf(const std::string& xml, const std::string& source, const UrdfOptions& options) {
-  const urdf::ModelInterfaceSharedPtr model = parse_model(xml, source);
-  return Extractor(*model, source, options).run();
+  std::vector<std::string> notes;
+  const urdf::ModelInterfaceSharedPtr model = parse_model(xml, source, notes);
+  UrdfChain chain = Extractor(*model, source, options).run();
+  chain.warnings.insert(chain.warnings.end(), notes.begin(), notes.end());
+  return chain;
 }
 
 UrdfChain load_urdf(const std::string& path, const UrdfOptions& options) {

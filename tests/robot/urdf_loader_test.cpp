@@ -506,6 +506,31 @@ TEST(UrdfLoader, MalformedInertialNumbersAndXacroAreNamedWithTheirLine) {
   EXPECT_EQ(parse_urdf(text, "pendulum text", chain_options("world", "rod")).chain.joints[0].body.mass, 2);
 }
 
+// A link with two parent joints is not a tree: named with both joints. A transmission's motor
+// inertia is not read from the URDF: its reflected inertia N^2 Im is named for robot.armature.
+TEST(UrdfLoader, TwoParentsAreRefusedAndATransmissionsMotorInertiaIsNamed) {
+  std::string text = kPendulum;
+  const std::string second = R"(<joint name="again" type="fixed"><parent link="world"/><child link="rod"/></joint>
+</robot>)";
+  text.replace(text.find("</robot>"), 8, second);
+  try {
+    parse_urdf(text, "pendulum text", chain_options("world", "rod"));
+    ADD_FAILURE() << "two parents accepted";
+  } catch (const InputError& e) {
+    expect_contains(e.what(), {"pendulum text:17: link 'rod' is the child of joints 'hinge' and 'again'"});
+  }
+  text = kPendulum;
+  const std::string transmission = R"(<transmission name="t1"><type>transmission_interface/SimpleTransmission</type>
+  <joint name="hinge"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+  <actuator name="m1"><mechanicalReduction>100</mechanicalReduction><motorInertia>0.0001</motorInertia></actuator>
+</transmission>
+</robot>)";
+  text.replace(text.find("</robot>"), 8, transmission);
+  const UrdfChain loaded = parse_urdf(text, "pendulum text", chain_options("world", "rod"));
+  ASSERT_EQ(loaded.warnings.size(), 1u);
+  expect_contains(loaded.warnings[0], {"pendulum text:17: transmission 't1'", "reflected inertia, 1 kg m^2", "robot.armature"});
+}
+
 // ---- The physical-inertia rule --------------------------------------------------------------
 
 BodyInertia body_with(double mass, const Eigen::Matrix3d& inertia) {
