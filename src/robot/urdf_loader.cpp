@@ -408,9 +408,16 @@ class Extractor {
     Body body;
     const urdf::LinkConstSharedPtr link = model_.getLink(joint.child_link_name);
     add_link(*link, Pose(), next, true, body);
-    if (!body.has_inertial)
-      fail(link_where(source_, link->name), "has no <inertial>: the body that joint '" + joint.name +
-                                                "' moves needs mass properties (none on it or on links fixed to it)");
+    if (!body.has_inertial) {
+      const std::string why = "has no <inertial>: the body that joint '" + joint.name +
+                              "' moves needs mass properties (none on it or on links fixed to it)";
+      if (!options_.allow_nonphysical_inertia) fail(link_where(source_, link->name), why);
+      // A massless frame between two joints (a DH-derived URDF's dummy link), as if its mass
+      // were 0: accepted, and said, as a zero <mass> is.
+      warnings_.push_back(link_where(source_, link->name) + ": " + why +
+                          "; taken as massless (accepted: allow_nonphysical_inertia)");
+      body.has_inertial = true;
+    }
     return body;
   }
 

@@ -394,8 +394,13 @@ TEST(UrdfLoader, AllowNonphysicalInertiaWarnsNamingTheLink) {
   // The negative mass is merged as given.
   EXPECT_NEAR(load_urdf(test_urdf("bad/nonphysical_fixed_link.urdf"), options).chain.joints[1].body.mass, 0.9,
               kRounding);
-  // A body without any mass properties is not a question of tolerance.
-  expect_contains(refusal(test_urdf("bad/missing_inertial.urdf"), options), {": link 'l1': has no <inertial>"});
+  // A body without any mass properties (a DH-derived URDF's dummy link) is massless, as a zero
+  // <mass> is: accepted under the allowance, and said.
+  const UrdfChain massless = load_urdf(test_urdf("bad/missing_inertial.urdf"), options);
+  ASSERT_EQ(massless.warnings.size(), 1u);
+  expect_contains(massless.warnings[0], {": link 'l1': has no <inertial>", "taken as massless", "allow_nonphysical_inertia"});
+  EXPECT_EQ(massless.chain.joints[0].body.mass, 0);
+  EXPECT_TRUE(testing::matrices_near(massless.chain.joints[0].body.inertia, Eigen::Matrix3d::Zero(), 0));
 }
 
 TEST(UrdfLoader, UnreadableFileIsRefused) {
