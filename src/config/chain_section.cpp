@@ -106,6 +106,34 @@ void check_inertias(const ChainDescription& c, bool allow, const std::string& wh
   }
 }
 
+// Magnitudes in SI: a mass beyond 1000 kg or a joint offset beyond 10 m is almost certainly in
+// grams or millimetres (warned, as robot.physical is); beyond 1e6 kg or 1e3 m no arm is meant,
+// and the dynamics would lose every digit against gravity (refused).
+constexpr double kChainMassWarning = 1000, kChainLengthWarning = 10;  // [kg], [m]
+constexpr double kChainMassLimit = 1e6, kChainLengthLimit = 1e3;      // [kg], [m]
+
+void check_magnitudes(const ChainDescription& c, const std::string& where, std::vector<std::string>& warnings) {
+  bool mass_warned = false, length_warned = false;
+  for (const ChainJoint& j : c.joints) {
+    const double m = j.body.mass, d = j.origin_p.norm();
+    require(std::abs(m) <= kChainMassLimit, where + ": link '" + j.link + "'",
+            "mass " + format_number(m) + " kg is beyond " + format_number(kChainMassLimit) + " kg: not an arm's (SI units: kg)");
+    require(d <= kChainLengthLimit, where + ": joint '" + j.name + "'",
+            "origin " + format_number(d) + " m from its parent is beyond " + format_number(kChainLengthLimit) +
+                " m: not an arm's (SI units: m)");
+    if (!mass_warned && std::abs(m) > kChainMassWarning) {
+      warnings.push_back(where + ": link '" + j.link + "': mass " + format_number(m) + " kg is beyond " +
+                         format_number(kChainMassWarning) + " kg: grams? (masses are in kg)");
+      mass_warned = true;
+    }
+    if (!length_warned && d > kChainLengthWarning) {
+      warnings.push_back(where + ": joint '" + j.name + "': origin " + format_number(d) + " m from its parent is beyond " +
+                         format_number(kChainLengthWarning) + " m: millimetres? (lengths are in m)");
+      length_warned = true;
+    }
+  }
+}
+
 // Per-joint drive properties: the design's values override the description's.
 void read_drives(ObjectReader& r, ChainDescription& c) {
   const int n = static_cast<int>(c.joints.size());
@@ -182,6 +210,7 @@ void read_chain_robot(ObjectReader& r, RobotSpec& robot, const std::string& dire
   require(chain.joints.size() <= kMaxJoints, r.child_path(r.has("urdf") ? "urdf" : "dh"),
           "has " + std::to_string(chain.joints.size()) + " moving joints; at most 32 are supported");
   read_inertial_parameters(r, chain, directory);
+  check_magnitudes(chain, r.child_path(r.has("urdf") ? "urdf" : "dh"), warnings);
   read_drives(r, chain);
   robot.joints = static_cast<int>(chain.joints.size());
   if (auto j = r.find("joints"))

@@ -424,5 +424,40 @@ TEST(DhPuma560, MatchesTheMatlabToolboxAtAGenericPose) {
   EXPECT_TRUE(testing::matrices_near(D, D_ref, kPrinted4));
 }
 
+// A chain's masses and lengths in SI: 2000 kg and 1000 m get the grams / millimetres warnings
+// that robot.physical has; 1e300 kg is refused, naming the link.
+TEST(DhDesign, MagnitudesInTheWrongUnitAreWarnedAndAbsurdOnesRefused) {
+  const auto design = [](double a, double mass) {
+    return R"({"robot": {"dh": {"convention": "standard", "links": [
+      {"type": "revolute", "a": )" + format_number(a) + R"(, "alpha": 0, "d": 0, "mass": 2, "com": [-0.5, 0, 0],
+       "inertia": [0.01, 0.1, 0.1, 0, 0, 0]},
+      {"type": "revolute", "a": 1, "alpha": 0, "d": 0, "mass": )" + format_number(mass) + R"(, "com": [-0.5, 0, 0],
+       "inertia": [0.01, 0.05, 0.05, 0, 0, 0]}]}}})";
+  };
+  {
+    testing::WarningCapture warnings;
+    parse_design(design(1000, 2000), "units.json");
+    bool grams = false, millimetres = false;
+    for (const auto& w : warnings.all()) {
+      grams |= w.find("link 'link2': mass 2000 kg is beyond 1000 kg: grams?") != std::string::npos;
+      millimetres |= w.find("joint 'joint2': origin 1000 m from its parent is beyond 10 m: millimetres?") != std::string::npos;
+    }
+    EXPECT_TRUE(grams);
+    EXPECT_TRUE(millimetres);
+  }
+  {
+    testing::WarningCapture warnings;
+    parse_design(design(1, 2), "si.json");
+    EXPECT_TRUE(warnings.all().empty()) << warnings.all().front();
+  }
+  try {
+    parse_design(design(1, 1e300), "huge.json");
+    ADD_FAILURE() << "1e300 kg accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.dh: link 'link2': mass 1e+300 kg is beyond 1e+06 kg"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace mrac
