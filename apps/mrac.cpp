@@ -72,9 +72,11 @@ int run_simulate(const std::string& design_path, const std::string& out) {
   mrac::StagedDirectory dir(out);
   const mrac::SimulationResult r = mrac::simulate_into(design, dir.staging());
   dir.commit();
-  for (std::size_t i = 0; i < r.joints.size(); ++i)
-    std::cerr << "joint " << i + 1 << ": max |e| = " << r.joints[i].max_abs_error << " rad, rms = " << r.joints[i].rms_error
-              << " rad\n";
+  for (std::size_t i = 0; i < r.joints.size(); ++i) {
+    const std::string unit = mrac::position_unit(design, static_cast<int>(i));
+    std::cerr << "joint " << i + 1 << ": max |e| = " << r.joints[i].max_abs_error << " " << unit
+              << ", rms = " << r.joints[i].rms_error << " " << unit << "\n";
+  }
   if (r.diverged) {
     std::cerr << "mrac: simulation diverged at t = " << r.diverged_at << " s: " << r.divergence_reason
               << " (results up to then in " << out << ")\n";

@@ -13,6 +13,7 @@
 
 #include "io/csv.h"
 #include "io/plot.h"
+#include "robot/serial_chain.h"
 
 namespace mrac {
 
@@ -45,6 +46,13 @@ nlohmann::json metrics_json(const Design& design, const SimulationResult& r) {
                         {"rhs_evaluations", r.rhs_evaluations},
                         {"output_rows", r.output_rows},
                         {"units", "rad, rad/s, N m, s"}};
+  // With a prismatic joint, its position is in m, its velocity in m/s and its force in N.
+  std::vector<std::string> units;
+  for (int i = 0; i < static_cast<int>(r.joints.size()); ++i) units.push_back(position_unit(design, i));
+  if (std::find(units.begin(), units.end(), "m") != units.end()) {
+    out["units"] = "per joint_units: positions in rad or m, velocities in rad/s or m/s, torques in N m or forces in N; s";
+    out["joint_units"] = units;
+  }
   // With a payload the plant's theta steps at its time: true_theta is the value before it.
   const ScenarioSpec& s = design.scenario;
   if (s.payload_time >= 0 && s.payload_delta_theta.size() == design.robot.theta.size())
@@ -357,6 +365,14 @@ SimulationResult simulate_into(const Design& design, const std::filesystem::path
   }
   write_plots(design, result, demand, dir);
   return result;
+}
+
+std::string position_unit(const Design& design, int joint) {
+  if (!design.robot.chain) return "rad";
+  const auto& joints = design.robot.chain->description().joints;
+  return joint >= 0 && joint < static_cast<int>(joints.size()) && joints[static_cast<std::size_t>(joint)].type == JointType::prismatic
+             ? "m"
+             : "rad";
 }
 
 }  // namespace mrac

@@ -21,4 +21,7 @@ std::string metrics_to_json(const Design& design, const SimulationResult& result
 // Plots are skipped, with a note on stderr, when gnuplot is missing.
 SimulationResult simulate_into(const Design& design, const std::filesystem::path& dir);
 
+// The unit of joint i's position: "m" for a chain's prismatic joint, else "rad".
+std::string position_unit(const Design& design, int joint);
+
 }  // namespace mrac

@@ -12,6 +12,7 @@
 #include "io/csv.h"
 #include "robot/chain_model.h"
 #include "robot/chain_test_util.h"
+#include "sim/simulation_outputs.h"
 #include "sim/simulator.h"
 #include "robot/same_dynamics.h"
 #include "test_util.h"
@@ -263,6 +264,28 @@ TEST(ChainDesign, TheEffectiveDesignReproducesTheRun) {
   simulate(a, [&](const std::vector<double>& r) { rows_a.push_back(r); });
   simulate(b, [&](const std::vector<double>& r) { rows_b.push_back(r); });
   EXPECT_EQ(rows_a, rows_b);
+}
+
+// A prismatic joint's position is in m: metrics.json says so per joint (joint_units), and its
+// units line no longer claims rad for every joint; an all-revolute arm's metrics are unchanged.
+TEST(ChainOutputs, PrismaticJointsAreReportedInMetres) {
+  const std::string urdf = testing::source_path("tests/data/urdf/prismatic_fixed.urdf");
+  const Design d = parse_design(R"({"robot": {"urdf": {"file": ")" + urdf + R"(", "base_link": "base_link",
+      "tip_link": "tool_tip"}}})", "prismatic.json");
+  EXPECT_EQ(position_unit(d, 0), "rad");
+  EXPECT_EQ(position_unit(d, 1), "m");
+  EXPECT_EQ(position_unit(d, 2), "rad");
+  SimulationResult r;
+  r.joints.resize(3);
+  const auto metrics = nlohmann::json::parse(metrics_to_json(d, r));
+  EXPECT_EQ(metrics.at("joint_units"), nlohmann::json({"rad", "m", "rad"}));
+  EXPECT_NE(metrics.at("units").get<std::string>().find("rad or m"), std::string::npos);
+  const Design paper = load_design(testing::source_path("data/paper/mrac.json"));
+  SimulationResult two;
+  two.joints.resize(2);
+  const auto plain = nlohmann::json::parse(metrics_to_json(paper, two));
+  EXPECT_EQ(plain.at("units"), "rad, rad/s, N m, s");
+  EXPECT_FALSE(plain.contains("joint_units"));
 }
 
 }  // namespace
