@@ -19,6 +19,7 @@
 #include "control/projection.h"
 #include "robot/inertia_check.h"
 #include "robot/robot_model.h"
+#include "sim/reference_signal.h"
 
 namespace mrac {
 
@@ -62,6 +63,8 @@ constexpr double kAngleWarning = 2 * 3.141592653589793;   // |angle| beyond one 
 constexpr double kLengthWarning = 10;                     // [m] beyond: millimetres?
 constexpr double kMassWarning = 1000;                     // [kg] beyond: grams?
 constexpr double kQuantizationWarning = 0.1;              // [rad] coarser: bits or counts?
+// Samples of a reference over the run when its range is checked against joint limits.
+constexpr int kLimitSamples = 2000;
 
 // indexed: v is per joint (or per element of the field), and the message names the element.
 void warn_if_beyond(const Eigen::VectorXd& v, double bound, const std::string& path, const std::string& unit,
@@ -836,6 +839,30 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
       require(sig.times.back() < s.duration, at + ".times",
               "must all be before the end of the run (scenario.duration " + format_number(s.duration) + " s; the last is " +
                   format_number(sig.times.back()) + " s)");
+  }
+  // A chain's reference past a joint's position limits drives the arm into its stops: warned
+  // with the signal's range over the run (sampled finely, and just inside each of its pieces).
+  if (robot.chain && !s.reference.empty()) {
+    const auto& joints = robot.chain->description().joints;
+    for (int i = 0; i < n && i < static_cast<int>(joints.size()); ++i) {
+      const ChainJoint& J = joints[static_cast<std::size_t>(i)];
+      if (!std::isfinite(J.position_min) && !std::isfinite(J.position_max)) continue;
+      const SignalSpec& sig = s.reference[static_cast<std::size_t>(i)];
+      std::vector<double> times = signal_breakpoints(sig, s.duration);
+      for (int k = 0; k <= kLimitSamples; ++k) times.push_back(s.duration * k / kLimitSamples);
+      double lo = HUGE_VAL, hi = -HUGE_VAL;
+      for (double t : times)
+        for (double at : {t, std::min(s.duration, t + 1e-9 * std::max(1.0, s.duration))}) {
+          const double v = evaluate_signal(sig, at);
+          lo = std::min(lo, v), hi = std::max(hi, v);
+        }
+      const std::string unit = J.type == JointType::prismatic ? "m" : "rad";
+      if (lo < J.position_min || hi > J.position_max)
+        warn(r.child_path("reference") + (per_joint_reference ? "[" + std::to_string(i) + "]" : "") + ": reaches " +
+             format_number(lo < J.position_min ? lo : hi) + " " + unit + ", outside joint '" + J.name + "''s limits [" +
+             format_number(J.position_min) + ", " + format_number(J.position_max) + "] " + unit +
+             " (the model has no stops: the simulation goes past them, the arm would not)");
+    }
   }
   // The plant starts at rest at 0, or with a trajectory at its first sample (no transient).
   s.q0 = s.trajectory ? Eigen::VectorXd(s.trajectory->q.row(0).transpose()) : Eigen::VectorXd::Zero(n);

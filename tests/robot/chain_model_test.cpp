@@ -288,5 +288,30 @@ TEST(ChainOutputs, PrismaticJointsAreReportedInMetres) {
   EXPECT_FALSE(plain.contains("joint_units"));
 }
 
+// A reference past a joint's limits (a step of 0.2 rad on a joint limited to [-1, 0.1] rad) is
+// warned with the joint, its limits and the level reached; one within them is not.
+TEST(ChainOutputs, AReferencePastAJointLimitIsWarned) {
+  const std::string urdf = testing::source_path("tests/data/urdf/prismatic_fixed.urdf");
+  const auto design = [&](double amplitude) {
+    return R"({"robot": {"urdf": {"file": ")" + urdf + R"(", "base_link": "base_link", "tip_link": "tool_tip"}},
+      "scenario": {"duration": 1, "reference": {"type": "step", "amplitude": )" + format_number(amplitude) + "}}}";
+  };
+  const Design d = parse_design(design(0.01), "limits.json");
+  const auto& joints = d.robot.chain->description().joints;
+  double smallest = HUGE_VAL;
+  for (const auto& j : joints) smallest = std::min(smallest, j.position_max);
+  ASSERT_TRUE(std::isfinite(smallest)) << "the test URDF needs a finite upper limit";
+  {
+    testing::WarningCapture warnings;
+    parse_design(design(smallest + 0.1), "limits.json");
+    bool warned = false;
+    for (const auto& w : warnings.all()) warned |= w.find("outside joint '") != std::string::npos && w.find("limits [") != std::string::npos;
+    EXPECT_TRUE(warned);
+  }
+  testing::WarningCapture warnings;
+  parse_design(design(0.0), "limits.json");
+  for (const auto& w : warnings.all()) EXPECT_EQ(w.find("outside joint"), std::string::npos) << w;
+}
+
 }  // namespace
 }  // namespace mrac
