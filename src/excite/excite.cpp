@@ -94,6 +94,9 @@ void evaluate_logs(const Design& design, const identify::IdentifySpec& identify,
     ev.trajectory.qdd = log.qdd;
     ev.torque = log.tau;
     ev.information = p.information(ev.trajectory, static_cast<double>(log.t.size()));
+    if (!std::isfinite(ev.information.condition_number))
+      result.notes.push_back("log " + log.name + " (" + spec.file + "): its regressor is singular, so it identifies "
+                             "none of the parameters on its own (it holds still, or moves too little)");
     ev.reached = p.limits(ev.trajectory, ev.torque);
     result.logs.push_back(std::move(ev));
   }

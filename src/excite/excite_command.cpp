@@ -121,7 +121,10 @@ void viscous_floor(std::ostringstream& md, const excite::ExcitationProblem& p, c
     const Eigen::Index k = column[static_cast<std::size_t>(j)];
     md << separator << " viscous[" << j << "] " << fmt(r.viscous_std_floor[j], 3) << " (designed "
        << fmt(r.designed.predicted_std[k] / r.viscous_std_floor[j], 3) << "x it";
-    for (const auto& l : r.logs) md << ", log " << l.name << " " << fmt(l.information.predicted_std[k] / r.viscous_std_floor[j], 3) << "x";
+    for (const auto& l : r.logs) {
+      const double times = l.information.predicted_std[k] / r.viscous_std_floor[j];
+      md << ", log " << l.name << " " << (std::isfinite(times) ? fmt(times, 3) + "x" : std::string("not identifiable"));
+    }
     md << ")";
     separator = ";";
   }
@@ -140,8 +143,10 @@ std::string report(const Design& design, const ExciteSpec& spec, const excite::E
      << ". Identified parameter set (" << p.parameters() << "): ";
   for (std::size_t k = 0; k < p.layout().names.size(); ++k) md << (k ? ", " : "") << p.layout().names[k];
   md << ".\n\n## Criterion\n\n| trajectory | condition number | log det information | samples |\n|---|---|---|---|\n";
+  // A log whose regressor is singular (it holds still, or moves too little) identifies nothing.
+  const auto condition = [](double c) { return std::isfinite(c) ? fmt(c) : std::string("singular: not exciting"); };
   for (const auto& l : r.logs)
-    md << "| log " << l.name << " | " << fmt(l.information.condition_number) << " | " << fmt(l.information.log_det)
+    md << "| log " << l.name << " | " << condition(l.information.condition_number) << " | " << fmt(l.information.log_det)
        << " | " << fmt(l.information.samples, 6) << " |\n";
   md << "| best of " << r.random.candidates << " random (optimizer start) | " << fmt(r.start.condition_number) << " | "
      << fmt(r.start.log_det) << " | " << fmt(r.start.samples, 6) << " |\n"
@@ -160,9 +165,11 @@ std::string report(const Design& design, const ExciteSpec& spec, const excite::E
   md << "---|---|\n";
   for (int k = 0; k < p.parameters(); ++k) {
     md << "| " << p.layout().names[static_cast<std::size_t>(k)] << " |";
-    for (const auto& l : r.logs) md << " " << fmt(l.information.predicted_std[k], 3) << " |";
+    const auto deviation = [](double v) { return std::isfinite(v) ? fmt(v, 3) : std::string("not identifiable"); };
+    for (const auto& l : r.logs) md << " " << deviation(l.information.predicted_std[k]) << " |";
     const double ref = r.logs.empty() ? r.start.predicted_std[k] : r.logs.front().information.predicted_std[k];
-    md << " " << fmt(r.designed.predicted_std[k], 3) << " | " << fmt(ref / r.designed.predicted_std[k], 3) << " |\n";
+    const double ratio = ref / r.designed.predicted_std[k];
+    md << " " << deviation(r.designed.predicted_std[k]) << " | " << (std::isfinite(ratio) ? fmt(ratio, 3) : "-") << " |\n";
   }
   md << "\nratio: " << (r.logs.empty() ? "best random" : "first log") << " / designed.\n";
   viscous_floor(md, p, r);
@@ -281,7 +288,9 @@ int run_excite_command(const std::string& design_path, const std::string& out_di
   for (const auto& note : result.notes) std::cerr << "mrac excite: note: " << note << "\n";
   std::cerr << "mrac excite: condition number " << fmt(result.designed.condition_number) << " (best of "
             << result.random.candidates << " random: " << fmt(result.start.condition_number) << ")";
-  for (const auto& l : result.logs) std::cerr << ", log " << l.name << ": " << fmt(l.information.condition_number);
+  for (const auto& l : result.logs)
+    std::cerr << ", log " << l.name << ": "
+              << (std::isfinite(l.information.condition_number) ? fmt(l.information.condition_number) : "singular");
   std::cerr << "; " << fmt(result.seconds, 3) << " s. Results in " << out_dir << "\n";
   return 0;
 }

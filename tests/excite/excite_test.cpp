@@ -317,5 +317,27 @@ TEST(Excite, CommandWritesAPlayableTrajectoryAndItsReport) {
     }
 }
 
+// A log that holds still identifies nothing: the report says so in words (not "inf"), and the
+// command notes it.
+TEST(Excite, AStillLogIsReportedAsNotExciting) {
+  const std::string dir = temp_dir("excite_still_log");
+  std::string log = "time,pos1,pos2,tau1,tau2\n";
+  for (int i = 0; i <= 1000; ++i) log += std::to_string(i * 0.005) + ",0.1,0.2,1.0,0.5\n";
+  write_text(dir + "/still.csv", log);
+  std::string text = two_link_design(R"(, "plots": false)");
+  const std::string from = R"("identify": {)";
+  text.replace(text.find(from), from.size(),
+               from + R"("log": {"file": "still.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}}, )");
+  write_text(dir + "/design.json", text);
+  const CommandResult r = run_mrac("excite " + dir + "/design.json --out " + dir + "/out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("its regressor is singular"), std::string::npos) << r.err;
+  const std::string md = read_text(dir + "/out/report.md");
+  EXPECT_NE(md.find("| log still | singular: not exciting |"), std::string::npos) << md.substr(0, 1500);
+  EXPECT_NE(md.find("not identifiable"), std::string::npos);
+  EXPECT_EQ(md.find("infx"), std::string::npos);
+  EXPECT_EQ(md.find("| inf |"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace mrac::testing
