@@ -39,11 +39,25 @@ Pose to_pose(const urdf::Pose& u) {
   return {q.normalized().toRotationMatrix(), Eigen::Vector3d(u.position.x, u.position.y, u.position.z)};
 }
 
+// The line of each <link> and <joint> by name (from the tinyxml2 pass), so that a rule broken
+// by one is reported at its line: set for the duration of one parse_urdf on this thread.
+struct ElementLines {
+  std::map<std::string, int> link, joint;
+};
+thread_local const ElementLines* t_lines = nullptr;
+
+std::string element_where(const std::string& source, const char* kind, const std::map<std::string, int>* lines,
+                          const std::string& name) {
+  int line = 0;
+  if (lines)
+    if (const auto it = lines->find(name); it != lines->end()) line = it->second;
+  return source + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + kind + " '" + name + "'";
+}
 std::string joint_where(const std::string& source, const std::string& name) {
-  return source + ": joint '" + name + "'";
+  return element_where(source, "joint", t_lines ? &t_lines->joint : nullptr, name);
 }
 std::string link_where(const std::string& source, const std::string& name) {
-  return source + ": link '" + name + "'";
+  return element_where(source, "link", t_lines ? &t_lines->link : nullptr, name);
 }
 
 // ---- Parsing -------------------------------------------------------------------------------
@@ -174,11 +188,18 @@ void note_transmissions(const tinyxml2::XMLElement& root, const std::string& sou
 }
 
 // urdfdom's own parser reports no line, so the XML is checked first by one that does.
-void check_xml(const std::string& xml, const std::string& source, std::vector<std::string>& notes) {
+void check_xml(const std::string& xml, const std::string& source, std::vector<std::string>& notes,
+               ElementLines& lines) {
   tinyxml2::XMLDocument doc;
   const tinyxml2::XMLError error = doc.Parse(xml.data(), xml.size());
   if (error == tinyxml2::XML_SUCCESS) {
     if (const tinyxml2::XMLElement* root = doc.RootElement()) {
+      for (const tinyxml2::XMLElement* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
+        const char* name = e->Attribute("name");
+        if (!name) continue;
+        if (std::string(e->Name()) == "link") lines.link.emplace(name, e->GetLineNum());
+        if (std::string(e->Name()) == "joint") lines.joint.emplace(name, e->GetLineNum());
+      }
       check_elements(*root, source);
       check_one_parent(*root, source);
       note_transmissions(*root, source, notes);
@@ -214,8 +235,8 @@ class CapturedLog : public console_bridge::OutputHandler {
 };
 
 urdf::ModelInterfaceSharedPtr parse_model(const std::string& xml, const std::string& source,
-                                          std::vector<std::string>& notes) {
-  check_xml(xml, source, notes);
+                                          std::vector<std::string>& notes, ElementLines& lines) {
+  check_xml(xml, source, notes, lines);
   // console_bridge's output handler is process-wide.
   static std::mutex mutex;
   const std::lock_guard<std::mutex> lock(mutex);
@@ -471,7 +492,13 @@ class Extractor {
 
 UrdfChain parse_urdf(const std::string& xml, const std::string& source, const UrdfOptions& options) {
   std::vector<std::string> notes;
-  const urdf::ModelInterfaceSharedPtr model = parse_model(xml, source, notes);
+  ElementLines lines;
+  const urdf::ModelInterfaceSharedPtr model = parse_model(xml, source, notes, lines);
+  struct Scope {  // t_lines for this parse only, also when it throws
+    explicit Scope(const ElementLines& l) : previous(t_lines) { t_lines = &l; }
+    ~Scope() { t_lines = previous; }
+    const ElementLines* previous;
+  } scope(lines);
   UrdfChain chain = Extractor(*model, source, options).run();
   chain.warnings.insert(chain.warnings.end(), notes.begin(), notes.end());
   return chain;

@@ -323,10 +323,10 @@ TEST(UrdfLoader, OptionsThatDoNotNameAChainAreRefused) {
   expect_contains(refusal(path, chain_options("base_link", "nope")),
                   {path + ": link 'nope': is not a link of this robot (tip_link)"});
   expect_contains(refusal(path, chain_options("carriage", "turret_link")),
-                  {path + ": link 'turret_link': is not a descendant of the base link 'carriage'"});
+                  {path + ":48: link 'turret_link': is not a descendant of the base link 'carriage'"});
   expect_contains(refusal(path, chain_options("camera", "pedestal")), {"link 'pedestal': is not a descendant"});
   expect_contains(refusal(path, chain_options("hand", "tool_tip")),
-                  {path + ": link 'tool_tip': no moving joint between base link 'hand' and this tip link"});
+                  {path + ":150: link 'tool_tip': no moving joint between base link 'hand' and this tip link"});
   expect_contains(refusal(path, chain_options("", "tool_tip")), {path + ": base_link is required"});
 }
 
@@ -351,7 +351,8 @@ TEST(UrdfLoader, MovingJointsOffTheChainAreRefused) {
     parse_urdf(xml, "gripper", chain_options("base", "palm"));
     FAIL() << "accepted";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "gripper: joint 'finger': continues past the tip link 'palm' (from link 'finger_base', "
+    // The joint's line in the text: every rule a link or joint breaks is reported at its line.
+    EXPECT_STREQ(e.what(), "gripper:7: joint 'finger': continues past the tip link 'palm' (from link 'finger_base', "
                            "fixed to it): the bodies it moves would be ignored (the tip must end the chain)");
   }
 }
