@@ -164,10 +164,9 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source) {
   }
   if (!found) fail(source, "empty file: expected a header line and data rows ('#' lines are comments)");
   table.header = split_checked(line, where(source, line_number, 1));
-  if (table.header.size() == 1) refuse_other_separator(line, in, where(source, line_number, 1));
   // A header that ends with a comma: the rows end with one too (or not); the empty name is dropped.
-  const bool trailing_comma = table.header.size() > 1 && table.header.back().empty();
-  if (trailing_comma) table.header.pop_back();
+  if (table.header.size() > 1 && table.header.back().empty()) table.header.pop_back();
+  if (table.header.size() == 1) refuse_other_separator(line, in, where(source, line_number, 1));
   for (std::size_t j = 0; j < table.header.size(); ++j) {
     if (table.header[j].empty()) fail(where(source, line_number, j + 1), "empty column name in header");
     for (std::size_t k = 0; k < j; ++k)

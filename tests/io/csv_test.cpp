@@ -63,6 +63,7 @@ TEST(CsvReader, NamesTheFaultsItRefuses) {
   expect_error("t,q1\n0,-1e101\n", "log.csv:2:2", "beyond 1e100");
   expect_error("t,q1\n0,+-1\n", "log.csv:2:2", "\"+-1\" is not a number");
   expect_error("# only a comment\n", "log.csv", "empty file");
+  expect_error("t;q1;tau1;\n0;0.5;1;\n", "log.csv:1:1", "separated by ';' (semicolon)");  // a trailing ';' too
   // Integers with one field too many: no decimal commas to suggest.
   expect_error("a,b,c,d\n1,2,3,4,5\n", "log.csv:2:5", "row has 5 fields, the header has 4");
   expect_error("a,b,c,d\n1,2,3,4,5\n", "log.csv:2:5", "the header has 4");
