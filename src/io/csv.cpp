@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include "common/error.h"
 
@@ -99,15 +100,36 @@ bool has_decimal_comma(const std::string& line) {
   return false;
 }
 
+// The lines of a text held once in memory (a log of a million rows is 170 MB: no copies), as
+// std::getline gives them: without their '\n' (a CRLF's '\r' stays; trim drops it). A text with
+// no '\n' at all is split at '\r' (classic Mac OS line ends).
+class LineReader {
+ public:
+  explicit LineReader(std::string_view text)
+      : text_(text), end_(text.find('\n') == std::string_view::npos ? '\r' : '\n') {}
+  bool next(std::string& line) {
+    if (at_ >= text_.size()) return false;
+    const std::size_t stop = std::min(text_.find(end_, at_), text_.size());
+    line.assign(text_.data() + at_, stop - at_);
+    at_ = stop + 1;
+    return true;
+  }
+
+ private:
+  std::string_view text_;
+  char end_;
+  std::size_t at_ = 0;
+};
+
 // A header of one field that holds ';' or tabs: the file uses another separator.
 // rest: the stream after the header; its first data line tells decimal commas (read only when
 // the file is refused anyway).
-void refuse_other_separator(const std::string& header, std::istream& rest, const std::string& at) {
+void refuse_other_separator(const std::string& header, LineReader& rest, const std::string& at) {
   const bool semicolon = header.find(';') != std::string::npos, tab = header.find('\t') != std::string::npos;
   if (!semicolon && !tab) return;
   const std::string name = semicolon ? "';' (semicolon)" : "tab";
   std::string next_line;
-  while (std::getline(rest, next_line) && trim(next_line).empty()) {
+  while (rest.next(next_line) && trim(next_line).empty()) {
   }
   const bool commas = has_decimal_comma(next_line);
   fail(at, "the header is one field separated by " + name + std::string(commas ? ", and the data use decimal commas" : "") +
@@ -148,14 +170,13 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source) {
   CsvTable table;
   table.source = source;
   // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first name.
-  std::string text = text_in.rfind("\xEF\xBB\xBF", 0) == 0 ? text_in.substr(3) : text_in;
-  // Line ends of classic Mac OS (CR alone): each CR ends a line.
-  if (text.find('\n') == std::string::npos) std::replace(text.begin(), text.end(), '\r', '\n');
-  std::istringstream in(text);
+  std::string_view text(text_in);
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  LineReader in(text);
   std::string line;
   std::size_t line_number = 0;
   bool found = false;
-  while (std::getline(in, line)) {
+  while (in.next(line)) {
     ++line_number;
     if (!trim(line).empty() && !is_comment(line)) {
       found = true;
@@ -174,7 +195,7 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source) {
         fail(where(source, line_number, j + 1), "duplicate column name \"" + table.header[j] + "\"");
   }
   table.columns.assign(table.header.size(), {});
-  while (std::getline(in, line)) {
+  while (in.next(line)) {
     ++line_number;
     if (trim(line).empty() || is_comment(line)) continue;
     auto fields = split_checked(line, where(source, line_number, 1));
@@ -213,9 +234,20 @@ CsvTable read_csv(const std::string& path) {
   if (std::filesystem::is_directory(path, ec)) fail(path, "is a directory, not a CSV file");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open file for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse_csv(buffer.str(), path);
+  std::string text;  // read once, at its size: no stream buffer beside it
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size > 0) {
+    text.resize(static_cast<std::size_t>(size));
+    in.read(text.data(), size);
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  } else {  // not seekable (a pipe): streamed
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    text = buffer.str();
+  }
+  return parse_csv(text, path);
 }
 
 void require_strictly_increasing(const CsvTable& table, const std::string& name) {
