@@ -292,9 +292,10 @@ Estimate estimate_parameters(const Regression& r, const ParameterLayout& layout,
   else if (options.loss == "cauchy") loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
   // Without a robust loss the cost is ||W phi - y||^2 = ||R phi - Q^T y||^2 + const (W = QR):
   // Ceres then sees m rows instead of one per sample, with the same minimum and the same J^T J
-  // (so the same covariance), at a fraction of the time on long logs. (The two-link constrained
-  // fit keeps its per-sample rows: its figures in the docs were measured so.)
-  const bool compressing = options.loss == "none" && !constrained;
+  // (so the same covariance), at a fraction of the time and memory on long logs: a log of 10^6
+  // rows took 2 GB, mostly Ceres' copies of the per-sample Jacobian for the covariance. The two-link
+  // constrained fit too: its rows are y_i - w_i . phi(u), and so are the compressed ones.
+  const bool compressing = options.loss == "none";
   const Regression compressed = compressing ? compress(least) : Regression{};
   const Regression& fit = compressing ? compressed : r;
   std::vector<std::unique_ptr<RowResidual>> rows;
