@@ -210,15 +210,32 @@ TEST(IdentifySynthetic, ArmatureOfJointOneIsReportedNotIdentifiable) {
 
 // The physical constraint: data from a theta with theta1 theta2 < theta3^2 (not a physical arm)
 // cannot be fitted exactly; the estimate stays physical and a warning says it is on the boundary.
+// A noiseless log of the arm with `theta` (an unphysical one), fitted from `start`.
+struct UnphysicalFit {
+  std::string dir, body;
+  IdentificationResult result;
+  UnphysicalFit(const std::string& name, const Eigen::VectorXd& theta, const Eigen::VectorXd& start)
+      : dir(temp_dir(name)), body(std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + R"(}, "plots": false)") {
+    SyntheticArm arm;
+    arm.theta = theta;
+    write_synthetic_log(dir + "/arm.csv", arm, {});
+    result = run(dir, start, body);
+  }
+  bool warned(const std::string& text) const {
+    for (const auto& w : result.warnings)
+      if (w.find(text) != std::string::npos) return true;
+    return false;
+  }
+};
+
 TEST(IdentifySynthetic, PhysicalConstraintKeepsMassMatrixPositiveDefinite) {
-  const std::string dir = temp_dir("identify_constraint");
-  SyntheticArm arm;
-  arm.theta << 1.0, 1.0, 1.5, 10.0, 2.5;  // theta1 theta2 = 1 < theta3^2 = 2.25
-  write_synthetic_log(dir + "/arm.csv", arm, {});
-  Eigen::VectorXd start(5);
-  start << 2, 2, 1, 10, 2.5;
-  const std::string body = std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + R"(}, "plots": false)";
-  const auto r = run(dir, start, body);
+  // theta1 theta2 = 1 < theta3^2 = 2.25
+  const Eigen::VectorXd theta = (Eigen::VectorXd(5) << 1.0, 1.0, 1.5, 10.0, 2.5).finished();
+  const Eigen::VectorXd start = (Eigen::VectorXd(5) << 2, 2, 1, 10, 2.5).finished();
+  const UnphysicalFit fit("identify_constraint", theta, start);
+  const auto& r = fit.result;
+  const std::string& dir = fit.dir;
+  const std::string& body = fit.body;
   const auto& t = r.estimate.phi;
   EXPECT_GT(t[0], 0);
   EXPECT_GT(t[1], 0);
@@ -227,29 +244,20 @@ TEST(IdentifySynthetic, PhysicalConstraintKeepsMassMatrixPositiveDefinite) {
   const double rounding = 4 * std::numeric_limits<double>::epsilon() * t[0] * t[1];
   EXPECT_GE(t[0] * t[1] - t[2] * t[2], -rounding);
   EXPECT_LT(t[0] * t[1] - t[2] * t[2], 1e-3 * t[0] * t[1]);  // it sits on the boundary
-  bool boundary = false;
-  for (const auto& w : r.warnings) boundary |= w.find("boundary") != std::string::npos;
-  EXPECT_TRUE(boundary);
+  EXPECT_TRUE(fit.warned("boundary"));
   // Without the constraint the fit is exact (and unphysical).
   const auto free = run(dir, start, body + R"(, "physical_constraints": false)");
-  EXPECT_LT(max_relative_error(free.estimate.phi, arm.theta), 1e-6);
+  EXPECT_LT(max_relative_error(free.estimate.phi, theta), 1e-6);
 }
 
 // A log whose best fit has theta1 < 0 drives theta1 = e^{2 u0} to 0: on the boundary too, and
 // the std that the vanishing Jacobian would map (0: "exact") is null instead.
 TEST(IdentifySynthetic, AnEstimateDrivenToZeroIsOnTheBoundaryWithNullStd) {
-  const std::string dir = temp_dir("identify_theta1_zero");
-  SyntheticArm arm;
-  arm.theta << -2.0, 1.6667, 0.1, 10.0, 2.5;
-  write_synthetic_log(dir + "/arm.csv", arm, {});
-  Eigen::VectorXd start(5);
-  start << 2, 2, 0.1, 10, 2.5;
-  const std::string body = std::string(R"("log": {"file": "arm.csv", )") + kAnalyticColumns + R"(}, "plots": false)";
-  const auto r = run(dir, start, body);
+  const UnphysicalFit fit("identify_theta1_zero", (Eigen::VectorXd(5) << -2.0, 1.6667, 0.1, 10.0, 2.5).finished(),
+                          (Eigen::VectorXd(5) << 2, 2, 0.1, 10, 2.5).finished());
+  const auto& r = fit.result;
   const auto& t = r.estimate.phi;
-  bool boundary = false;
-  for (const auto& w : r.warnings) boundary |= w.find("on the boundary of the physical set") != std::string::npos;
-  EXPECT_TRUE(boundary) << "theta = " << t.head(3).transpose();
+  EXPECT_TRUE(fit.warned("on the boundary of the physical set")) << "theta = " << t.head(3).transpose();
   EXPECT_LT(t[0], 1e-6 * t[1]) << t.head(3).transpose();
   for (int k = 0; k < 3; ++k) EXPECT_FALSE(r.estimate.phi_std[k] == 0) << k << ": a std of 0 claims an exact estimate";
 }
