@@ -36,6 +36,18 @@ add_library(mrac::runtime ALIAS mrac_runtime)
 target_include_directories(mrac_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mrac>)
 target_link_libraries(mrac_runtime PUBLIC Eigen3::Eigen)
+# Its headers need C++20 (std::numbers, ...): said to every consumer, not left to its default.
+target_compile_features(mrac_runtime PUBLIC cxx_std_20)
+# Eigen objects cross the library's interface (RuntimeParameters, by value): their layout and
+# their heap allocator follow alignments that Eigen derives from the CPU flags. A consumer built
+# with -march=native (AVX) freed with its own aligned scheme what the library (SSE2) had taken
+# from plain malloc, and crashed. Both are pinned for every consumer: 16-byte alignment at most
+# (AVX code then uses unaligned loads), and the system's malloc, 16-byte aligned on 64-bit
+# platforms, as the heap. Not under AddressSanitizer, whose malloc promises only 8 bytes (a sanitized
+# build is built, and consumed, with one set of flags).
+if(CMAKE_SIZEOF_VOID_P EQUAL 8 AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
+  target_compile_definitions(mrac_runtime PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
 target_compile_options(mrac_runtime PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 set_target_properties(mrac_runtime PROPERTIES EXPORT_NAME runtime)
 

@@ -42,6 +42,11 @@ RuntimeParameters runtime_parameters(const Design& design) {
   }
   p.sample_period = design.scenario.sampling_period;
   p.method = design.scenario.discretization.value_or(Discretization::zoh);
+  // The design simulates the continuous controller between samples (hybrid): the runtime is the
+  // discrete one, which is not what that design's simulate runs (its torques will differ).
+  if (!design.scenario.discretization)
+    warn("scenario.discretization is \"none\" (the hybrid controller): the runtime is discrete and exported with "
+         "\"zoh\"; set scenario.discretization to \"zoh\" or \"tustin\" so that mrac simulate runs what the robot will");
   p.mrac = m;
   p.gains = synthesize_design(design);
   p.theta_hat0 = design.scenario.theta_hat0;

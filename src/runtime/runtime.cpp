@@ -1,10 +1,19 @@
 #include "runtime/runtime.h"
 
+#include <Eigen/LU>  // a rotation's determinant
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+
+#include <Eigen/LU>  // determinant
 
 #include "control/controller.h"
 #include "control/discrete_mrac.h"
@@ -71,21 +80,35 @@ const char* saturation_name(SaturationAdaptation s) {
   return s == SaturationAdaptation::stop ? "stop" : s == SaturationAdaptation::applied ? "applied" : "computed";
 }
 
-// The file's lines by key; numbers parsed on demand with the line named in errors.
+// The file's lines by key; numbers parsed on demand with the line named in errors. Numbers are
+// read as the C locale writes them, whatever the process's locale (a GUI sets its own), and must
+// be finite. Every key must be read: an unknown one (a typo) is refused by finish().
 class Fields {
  public:
   Fields(const std::string& path) : path_(path) {
-    std::ifstream in(path);
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) fail(0, "is a directory, not a runtime file");
+    std::ifstream in(path, std::ios::binary);
     if (!in) fail(0, "cannot open for reading");
     std::string line;
     int number = 0;
     while (std::getline(in, line)) {
       ++number;
+      if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF
       if (number == 1) {
-        if (line != kMagic) fail(1, std::string("is not a runtime file of mrac export (first line must be \"") + kMagic + "\")");
+        if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a byte-order mark
+        while (!line.empty() && (line.back() == ' ' || line.back() == '\t')) line.pop_back();
+        if (line != kMagic) {
+          const std::string prefix = "mrac-runtime ";
+          if (line.rfind(prefix, 0) == 0)
+            fail(1, "format version " + line.substr(prefix.size()) + "; this library reads " +
+                        std::string(kMagic).substr(prefix.size()) + ": export the design again with this mrac");
+          fail(1, std::string("is not a runtime file of mrac export (first line must be \"") + kMagic + "\")");
+        }
         continue;
       }
-      if (line.empty() || line[0] == '#') continue;
+      const auto first = line.find_first_not_of(" \t");
+      if (first == std::string::npos || line[first] == '#') continue;
       std::istringstream words(line);
       std::string key, word;
       words >> key;
@@ -106,20 +129,39 @@ class Fields {
       fail(l.number, key + ": needs " + std::to_string(size) + " numbers, got " + std::to_string(l.values.size()));
     Eigen::VectorXd v(static_cast<Eigen::Index>(l.values.size()));
     for (std::size_t i = 0; i < l.values.size(); ++i) {
-      std::size_t used = 0;
+      const std::string& text = l.values[i];
       double x = 0;
-      try {
-        x = std::stod(l.values[i], &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != l.values[i].size()) fail(l.number, key + ": \"" + l.values[i] + "\" is not a number");
+      const auto r = std::from_chars(text.data(), text.data() + text.size(), x);
+      if (r.ec != std::errc() || r.ptr != text.data() + text.size())
+        fail(l.number, key + ": \"" + text + "\" is not a number");
+      if (!std::isfinite(x)) fail(l.number, key + ": \"" + text + "\" is not finite");
       v[static_cast<Eigen::Index>(i)] = x;
     }
     return v;
   }
   double number(const std::string& key) const { return vector(key, 1)[0]; }
-  bool has(const std::string& key) const { return lines_.count(key) > 0; }
+  // A count: a whole number in [lo, hi].
+  int integer(const std::string& key, int lo, int hi) const {
+    const double x = number(key);
+    if (!(x >= lo && x <= hi) || x != std::floor(x))
+      fail(at(key).number, key + ": must be a whole number from " + std::to_string(lo) + " to " + std::to_string(hi));
+    return static_cast<int>(x);
+  }
+  bool has(const std::string& key) const {
+    if (lines_.count(key) == 0) return false;
+    used_.insert(key);
+    return true;
+  }
+  // A rule about a key's values, broken: named at its line.
+  [[noreturn]] void refuse(const std::string& key, const std::string& rule) const {
+    const auto it = lines_.find(key);
+    fail(it == lines_.end() ? 0 : it->second.number, key + ": " + rule);
+  }
+  // After reading: a key nothing read is a typo or a field of another version.
+  void finish() const {
+    for (const auto& [key, line] : lines_)
+      if (!used_.count(key)) fail(line.number, key + ": unknown key (misspelt, or of another version of the format)");
+  }
 
  private:
   struct Line {
@@ -129,6 +171,7 @@ class Fields {
   const Line& at(const std::string& key) const {
     const auto it = lines_.find(key);
     if (it == lines_.end()) fail(0, "\"" + key + "\" is missing");
+    used_.insert(key);
     return it->second;
   }
   [[noreturn]] void fail(int line, const std::string& rule) const {
@@ -136,7 +179,21 @@ class Fields {
   }
   std::string path_;
   std::map<std::string, Line> lines_;
+  mutable std::set<std::string> used_;
 };
+
+// A transfer function's denominator: given, leading coefficient non-zero, of the order the
+// controller takes; its numerator of lower degree.
+void check_transfer(const Fields& f, const std::string& key, const TransferFunction& tf, int min_order, int max_order) {
+  const long order = static_cast<long>(tf.den.size()) - 1;
+  if (order < min_order || order > max_order)
+    f.refuse(key + ".den", "needs order " + std::to_string(min_order) +
+                               (max_order > min_order ? " to " + std::to_string(max_order) : std::string()) + " (got " +
+                               std::to_string(order) + ")");
+  if (tf.den[0] == 0) f.refuse(key + ".den", "its leading coefficient must not be 0");
+  if (tf.num.size() == 0 || static_cast<long>(tf.num.size()) > order)
+    f.refuse(key + ".num", "needs 1 to " + std::to_string(order) + " coefficients (strictly proper)");
+}
 
 }  // namespace
 
@@ -210,9 +267,8 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
   const std::string method = f.word("method");
   if (method != "zoh" && method != "tustin") throw std::runtime_error(path + ": method: must be zoh or tustin");
   p.method = method == "zoh" ? Discretization::zoh : Discretization::tustin;
-  const int n = static_cast<int>(f.number("joints"));
+  const int n = f.integer("joints", 1, 64);
   if (!chain && n != 2) throw std::runtime_error(path + ": joints: the two-link arm has 2");
-  if (chain && !(n >= 1 && n <= 64)) throw std::runtime_error(path + ": joints: must be 1 to 64");
   for (int i = 0; i < n; ++i) {
     const std::string j = "joint" + std::to_string(i + 1) + ".";
     const Eigen::VectorXd g = f.vector(j + "lambda_d0_d1_d2_k_l", 6);
@@ -220,11 +276,15 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
     jg.lambda = g[0], jg.d0 = g[1], jg.d1 = g[2], jg.d2 = g[3], jg.k = g[4], jg.l = g[5];
     jg.W_m = {f.vector(j + "W_m.num"), f.vector(j + "W_m.den")};
     jg.W_phi = {f.vector(j + "W_phi.num"), f.vector(j + "W_phi.den", 4)};
+    check_transfer(f, j + "W_m", jg.W_m, 2, 3);  // relative degree 2: the discrete update's orders
+    check_transfer(f, j + "W_phi", jg.W_phi, 3, 3);
+    if (!(jg.lambda > 0 && jg.l != 0)) f.refuse(j + "lambda_d0_d1_d2_k_l", "needs lambda > 0 and l != 0");
     p.gains.joints.push_back(jg);
   }
   MracSpec& m = p.mrac;
   m.L1 = f.vector("observer.L1", n);
   m.L2 = f.vector("observer.L2", n);
+  if (!(m.L1.minCoeff() > 0 && m.L2.minCoeff() > 0)) f.refuse("observer.L1", "L1 and L2 must be > 0 (a stable observer)");
   long np = 5;
   if (chain) {
     ChainDescription& c = p.chain;
@@ -247,7 +307,12 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
       j.body.mass = body[0];
       j.body.com = body.segment<3>(1);
       j.body.inertia = rows(body.tail(9), 3, 3);
+      if (!(j.body.mass >= 0)) f.refuse(k + "mass_com_inertia", "the mass must be >= 0 [kg]");
+      if (!((j.origin_R.transpose() * j.origin_R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9 &&
+            j.origin_R.determinant() > 0))
+        f.refuse(k + "origin_R", "must be a rotation (orthonormal, determinant 1)");
       j.armature = f.number(k + "armature");
+      if (!(j.armature >= 0)) f.refuse(k + "armature", "must be >= 0 [kg m^2]");
       c.joints.push_back(j);
     }
     c.tip_R = rows(f.vector("chain.tip_R", 9), 3, 3);
@@ -259,6 +324,8 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
       const double x = independent[k];
       if (!(x >= 0 && x < 11 * n) || x != static_cast<int>(x))
         throw std::runtime_error(path + ": base.independent: indices must be integers in [0, 11 n)");
+      if (std::find(p.base_independent.begin(), p.base_independent.end(), static_cast<int>(x)) != p.base_independent.end())
+        f.refuse("base.independent", "index " + std::to_string(static_cast<int>(x)) + " is given twice");
       p.base_independent.push_back(static_cast<int>(x));
     }
     p.base_K = rows(f.vector("base.K", np * 11 * n), np, 11 * n);
@@ -272,15 +339,23 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
     }
   }
   m.gamma = f.vector("gamma", np);
+  if (!(m.gamma.minCoeff() >= 0)) f.refuse("gamma", "must be >= 0");
   m.adaptation_sign = f.number("adaptation_sign");
+  if (m.adaptation_sign != 1 && m.adaptation_sign != -1) f.refuse("adaptation_sign", "must be 1 or -1");
   m.projection.lower = f.vector("projection.lower", np);
   m.projection.upper = f.vector("projection.upper", np);
   m.projection.delta = f.vector("projection.delta", np);
+  for (long j = 0; j < np; ++j) {
+    if (!(m.projection.lower[j] <= m.projection.upper[j]))
+      f.refuse("projection.lower", "must be <= projection.upper (parameter " + std::to_string(j) + ")");
+    if (!(m.projection.delta[j] > 0)) f.refuse("projection.delta", "must be > 0 (parameter " + std::to_string(j) + ")");
+  }
   const Eigen::VectorXd pd = f.vector("projection.inertia_on_min_start", 3);
   m.projection.positive_definite_inertia = pd[0] != 0;
   m.projection.inertia_det_min = pd[1];
   m.projection.inertia_det_start = pd[2];
-  if (f.has("friction_compensation.viscous")) {
+  if (f.has("friction_compensation.viscous") || f.has("friction_compensation.coulomb") ||
+      f.has("friction_compensation.velocity_tanh")) {  // all three, or none
     m.comp_viscous = f.vector("friction_compensation.viscous", n);
     m.comp_coulomb = f.vector("friction_compensation.coulomb", n);
     const Eigen::VectorXd vt = f.vector("friction_compensation.velocity_tanh", 2);
@@ -293,7 +368,13 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
   m.saturation = sat == "stop" ? SaturationAdaptation::stop
                                : sat == "applied" ? SaturationAdaptation::applied : SaturationAdaptation::computed;
   p.theta_hat0 = f.vector("theta_hat0", np);
+  for (long j = 0; j < np; ++j)
+    if (!(p.theta_hat0[j] >= m.projection.lower[j] - m.projection.delta[j] &&
+          p.theta_hat0[j] <= m.projection.upper[j] + m.projection.delta[j]))
+      f.refuse("theta_hat0", "parameter " + std::to_string(j) + " is outside the projection's reach [lower - delta, "
+                             "upper + delta]");
   p.torque_limit = f.vector("torque_limit", n);
+  if (!(p.torque_limit.minCoeff() >= 0)) f.refuse("torque_limit", "must be >= 0 [N m] (0: none)");
   if (f.has("plant_theta")) p.plant_theta = f.vector("plant_theta", np);
   if (f.has("plant_friction.viscous")) {
     p.plant_viscous = f.vector("plant_friction.viscous", n);
@@ -303,6 +384,7 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
   if (chain && p.mrac.projection.physically_consistent && (p.base_K * p.pi_hat0 - p.theta_hat0).norm() >
                                                                 1e-9 * std::max(1.0, p.theta_hat0.norm()))
     throw std::runtime_error(path + ": pi_hat0: K pi_hat0 must equal theta_hat0");
+  f.finish();
   return p;
 }
 
@@ -319,9 +401,43 @@ std::unique_ptr<RobotModel> make_runtime_model(const RuntimeParameters& p) {
   return std::make_unique<ChainRobotModel>(std::make_shared<const SerialChain>(p.chain), std::move(base));
 }
 
+namespace {
+
+// The sizes a RuntimeParameters built in code must have (read_runtime_parameters checks its file's
+// more strictly): named, instead of an out-of-bounds read at the first step.
+void check_sizes(const RuntimeParameters& p, int n, int np) {
+  const auto need = [](bool ok, const std::string& field, const std::string& rule) {
+    if (!ok) throw std::invalid_argument("RuntimeParameters: " + field + ": " + rule);
+  };
+  const auto sized = [&](const Eigen::VectorXd& v, int size, const std::string& field) {
+    need(v.size() == size, field, "needs " + std::to_string(size) + " values (got " + std::to_string(v.size()) + ")");
+    need(v.allFinite(), field, "must be finite");
+  };
+  need(std::isfinite(p.sample_period) && p.sample_period > 0, "sample_period", "must be > 0 [s]");
+  need(static_cast<int>(p.gains.joints.size()) == n, "gains.joints", "needs one entry per joint (" + std::to_string(n) + ")");
+  sized(p.mrac.L1, n, "mrac.L1");
+  sized(p.mrac.L2, n, "mrac.L2");
+  sized(p.mrac.gamma, np, "mrac.gamma");
+  sized(p.mrac.projection.lower, np, "mrac.projection.lower");
+  sized(p.mrac.projection.upper, np, "mrac.projection.upper");
+  sized(p.mrac.projection.delta, np, "mrac.projection.delta");
+  sized(p.theta_hat0, np, "theta_hat0");
+  sized(p.torque_limit, n, "torque_limit");
+  if (p.mrac.comp_viscous.size() != 0) {
+    sized(p.mrac.comp_viscous, n, "mrac.comp_viscous");
+    sized(p.mrac.comp_coulomb, n, "mrac.comp_coulomb");
+  }
+  for (const JointGains& g : p.gains.joints)
+    need(g.W_m.den.size() >= 3 && g.W_m.den.size() <= 4 && g.W_phi.den.size() == 4, "gains.joints",
+         "W_m needs order 2 or 3 and W_phi order 3");
+}
+
+}  // namespace
+
 MracRuntime::MracRuntime(const RuntimeParameters& parameters)
     : parameters_(parameters), model_(make_runtime_model(parameters)), n_(model_->dof()), p_(model_->num_parameters()),
       in_(std::make_unique<Input>()) {
+  check_sizes(parameters_, n_, p_);
   PhysicalEstimate physical;
   if (parameters_.mrac.projection.physically_consistent)
     physical = physical_estimate(*model_, parameters_.mrac, parameters_.theta_hat0, parameters_.pi_hat0);
@@ -338,18 +454,34 @@ MracRuntime::MracRuntime(const RuntimeParameters& parameters)
 
 MracRuntime::~MracRuntime() = default;
 
-void MracRuntime::step(const double* q, const double* r, double* u) noexcept {
+bool MracRuntime::step(const double* q, const double* r, double* u) noexcept {
+  bool finite = true;
+  for (int i = 0; i < n_; ++i) finite = finite && std::isfinite(q[i]) && std::isfinite(r[i]);
+  if (!finite) {  // a bad sample: the last torque held, the state untouched
+    for (int i = 0; i < n_; ++i) u[i] = u_[i];
+    return false;
+  }
   for (int i = 0; i < n_; ++i) {
     in_->in.q[i] = q[i];
     in_->in.r[i] = r[i];
   }
   controller_->update(in_->in, state_.data(), u_);
   for (int i = 0; i < n_; ++i) u[i] = u_[i];
+  return true;
 }
 
-void MracRuntime::reset() noexcept { std::copy(initial_.begin(), initial_.end(), state_.begin()); }
+void MracRuntime::reset() noexcept {
+  std::copy(initial_.begin(), initial_.end(), state_.begin());
+  u_.setZero();
+}
 void MracRuntime::save_state(double* out) const noexcept { std::copy(state_.begin(), state_.end(), out); }
-void MracRuntime::restore_state(const double* in) noexcept { std::copy(in, in + state_.size(), state_.begin()); }
+bool MracRuntime::restore_state(const double* in, int size) noexcept {
+  if (size != state_size()) return false;
+  for (int k = 0; k < size; ++k)
+    if (!std::isfinite(in[k])) return false;
+  std::copy(in, in + size, state_.begin());
+  return true;
+}
 const double* MracRuntime::theta_hat() const noexcept {
   controller_->theta_hat(state_.data(), theta_);  // sized p_: no allocation
   return theta_.data();

@@ -58,7 +58,11 @@ std::unique_ptr<RobotModel> make_runtime_model(const RuntimeParameters& p);
 
 class MracRuntime {
  public:
-  explicit MracRuntime(const RuntimeParameters& parameters);  // may allocate and throw
+  // Allocates; throws std::invalid_argument naming the field when a vector's size does not match
+  // the robot's joints or parameters (read_runtime_parameters also checks values and rules).
+  // One object per control loop: its members are not safe to call from two threads at once;
+  // separate objects are independent.
+  explicit MracRuntime(const RuntimeParameters& parameters);
   ~MracRuntime();
   MracRuntime(const MracRuntime&) = delete;
   MracRuntime& operator=(const MracRuntime&) = delete;
@@ -66,14 +70,23 @@ class MracRuntime {
   int dof() const { return n_; }
   int num_parameters() const { return p_; }
   double sample_period() const { return parameters_.sample_period; }
-  // One sample: q measured and r at t_k (dof() each) -> u to apply over [t_k, t_k + T).
-  void step(const double* q, const double* r, double* u) noexcept;
-  void reset() noexcept;  // back to the initial state (theta_hat0, filters at rest)
-  // The whole controller state, for a bumpless restart: state_size() doubles.
+  // One sample: q measured and r at t_k (dof() arrays each) -> u (dof()) to apply over
+  // [t_k, t_k + T). q is the joints' position, continuous (unwrapped: an encoder's 2 pi wrap is a
+  // 2 pi jump to the controller); r is the reference model W_m's input, not q_d. Called once per
+  // sample_period(); a late or missed sample is not compensated (the discretization assumes T).
+  // A non-finite q or r is refused: u is the last torque (0 after reset), the state is kept, and
+  // the result is false. The arrays must hold dof() values (not checked: raw pointers).
+  bool step(const double* q, const double* r, double* u) noexcept;
+  void reset() noexcept;  // back to the initial state (theta_hat0, filters at rest), last torque 0
+  // The whole controller state, for a bumpless restart: state_size() doubles, in an order of this
+  // version and design only (save and restore with the same export). restore_state refuses (false,
+  // state kept) a size other than state_size() or a non-finite value.
   int state_size() const { return static_cast<int>(state_.size()); }
   void save_state(double* out) const noexcept;
-  void restore_state(const double* in) noexcept;
-  const double* theta_hat() const noexcept;  // num_parameters() values (K pi_hat for a physical chain)
+  bool restore_state(const double* in, int size) noexcept;
+  // num_parameters() values (K pi_hat for a physical chain), valid until the next call of any
+  // member; it writes an internal buffer: not to be called from another thread during step().
+  const double* theta_hat() const noexcept;
 
  private:
   RuntimeParameters parameters_;

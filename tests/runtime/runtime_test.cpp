@@ -3,9 +3,12 @@
 // file round-trips exactly; reset and save/restore give a bumpless restart; a bad file is named.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -128,7 +131,7 @@ TEST(Runtime, ResetAndRestoreGiveABumplessRestart) {
     a.step(q_of(k).data(), r, u);
     first.insert(first.end(), u, u + 2);
   }
-  a.restore_state(saved.data());
+  ASSERT_TRUE(a.restore_state(saved.data(), a.state_size()));
   std::vector<double> again;
   for (int k = 500; k < 1000; ++k) {
     a.step(q_of(k).data(), r, u);
@@ -164,6 +167,109 @@ TEST(Runtime, ABadFileIsNamedWithItsLine) {
   EXPECT_THROW(read_runtime_parameters(dir + "/other.txt"), std::runtime_error);
 }
 
+// What an integrator's edits or tools do to the file: each refused at its line and key, where
+// the reader once crashed (an empty denominator), ran on NaN (gamma nan) or dropped a feature
+// without a word (a misspelt key); and what is harmless (CRLF, a byte-order mark) is read.
+TEST(Runtime, AnEditedFileIsRefusedByKeyAndLineOrReadAsWritten) {
+  const std::string dir = temp_dir("runtime_edited");
+  std::ostringstream good;
+  write_runtime_parameters(runtime_parameters(sampled("data/paper/mrac.json", "zoh")), good);
+  const std::string text = good.str();
+  const auto replaced = [&text](const std::string& key, const std::string& values) {
+    std::string t = text;
+    const auto at = t.find("\n" + key + " ") + 1;
+    t.replace(at, t.find('\n', at) - at, key + " " + values);
+    return t;
+  };
+  struct Case {
+    std::string text, key, rule;
+  };
+  const std::vector<Case> cases = {
+      {replaced("joint1.W_m.den", ""), "joint1.W_m.den", "needs order 2 to 3"},
+      {replaced("joint1.W_m.num", "1 2 3 4"), "joint1.W_m.num", "strictly proper"},
+      {replaced("gamma", "nan 1 1 1 1"), "gamma", "\"nan\" is not finite"},
+      {replaced("gamma", "1e999 1 1 1 1"), "gamma", "is not a number"},
+      {replaced("adaptation_sign", "7"), "adaptation_sign", "must be 1 or -1"},
+      {replaced("observer.L1", "-1 100"), "observer.L1", "must be > 0"},
+      {replaced("torque_limit", "-5 0"), "torque_limit", "must be >= 0"},
+      {replaced("joints", "2.9"), "joints", "whole number"},
+      {text + "torque_limt 5 5\n", "torque_limt", "unknown key"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.key + ": " + c.rule);
+    write_text(dir + "/runtime.txt", c.text);
+    try {
+      read_runtime_parameters(dir + "/runtime.txt");
+      ADD_FAILURE() << "accepted";
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(dir + "/runtime.txt:"), std::string::npos) << m;
+      EXPECT_NE(m.find(c.key + ": "), std::string::npos) << m;
+      EXPECT_NE(m.find(c.rule), std::string::npos) << m;
+    }
+  }
+  // Another version of the format is named as such.
+  std::string version = text;
+  version.replace(0, version.find('\n'), "mrac-runtime 2");
+  write_text(dir + "/runtime.txt", version);
+  try {
+    read_runtime_parameters(dir + "/runtime.txt");
+    ADD_FAILURE() << "version 2 accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(":1: format version 2; this library reads 1"), std::string::npos) << e.what();
+  }
+  // CRLF line ends and a byte-order mark: the same parameters.
+  std::string crlf = "\xEF\xBB\xBF";
+  for (char ch : text) crlf += ch == '\n' ? std::string("\r\n") : std::string(1, ch);
+  write_text(dir + "/runtime.txt", crlf);
+  std::ostringstream again;
+  write_runtime_parameters(read_runtime_parameters(dir + "/runtime.txt"), again);
+  EXPECT_EQ(again.str(), text);
+}
+
+// A bad sample (NaN or inf from a driver) is refused: the last torque is held and the state is
+// kept, so that the run goes on as if the sample had been skipped; a wrong-sized or non-finite
+// state is not restored; parameters of the wrong size are refused by name at construction.
+TEST(Runtime, BadSamplesStatesAndParametersAreRefused) {
+  const Design d = sampled("data/paper/mrac.json", "zoh");
+  MracRuntime a = exported_runtime(d, "runtime_nan_a"), b = exported_runtime(d, "runtime_nan_b");
+  const double r[2] = {1, 1}, nan = std::numeric_limits<double>::quiet_NaN();
+  double ua[2], ub[2];
+  auto q_of = [](int k) { return std::array<double, 2>{1 - std::exp(-0.002 * k), 0.5 * std::sin(0.003 * k)}; };
+  for (int k = 0; k < 200; ++k) {
+    ASSERT_TRUE(a.step(q_of(k).data(), r, ua));
+    b.step(q_of(k).data(), r, ub);
+  }
+  const double bad_q[2] = {nan, 0.1}, bad_r[2] = {1, std::numeric_limits<double>::infinity()};
+  double held[2];
+  EXPECT_FALSE(a.step(bad_q, r, held));
+  EXPECT_EQ(held[0], ua[0]);
+  EXPECT_EQ(held[1], ua[1]);
+  EXPECT_FALSE(a.step(q_of(200).data(), bad_r, held));
+  for (int k = 200; k < 400; ++k) {
+    a.step(q_of(k).data(), r, ua);
+    b.step(q_of(k).data(), r, ub);
+    ASSERT_EQ(ua[0], ub[0]) << k;
+    ASSERT_EQ(ua[1], ub[1]) << k;
+  }
+  std::vector<double> state(static_cast<std::size_t>(a.state_size()));
+  a.save_state(state.data());
+  EXPECT_FALSE(a.restore_state(state.data(), a.state_size() - 1));
+  state[0] = nan;
+  EXPECT_FALSE(a.restore_state(state.data(), a.state_size()));
+  a.step(q_of(400).data(), r, ua);
+  b.step(q_of(400).data(), r, ub);
+  EXPECT_EQ(ua[0], ub[0]);  // neither restore changed the state
+  RuntimeParameters short_theta = runtime_parameters(d);
+  short_theta.theta_hat0.conservativeResize(3);
+  try {
+    MracRuntime c(short_theta);
+    ADD_FAILURE() << "a 3-value theta_hat0 accepted for 5 parameters";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("theta_hat0: needs 5 values (got 3)"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Runtime, ExportRefusesWhatTheRuntimeCannotRun) {
   const std::string dir = temp_dir("export_bad");
   const CommandResult r = run_mrac("export " + source_path("data/paper/mrac.json") + " --out " + dir + "/out");
@@ -172,6 +278,14 @@ TEST(Runtime, ExportRefusesWhatTheRuntimeCannotRun) {
             std::string::npos)
       << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/out"));
+  // Sampled but hybrid (no discretization): exported as ZOH, and said, since simulate runs the
+  // continuous controller for that design.
+  Json hybrid = Json::parse(read_text(source_path("data/paper/mrac.json")));
+  hybrid["scenario"]["sampling_period"] = 1e-3;
+  write_text(dir + "/hybrid.json", hybrid.dump());
+  const CommandResult h = run_mrac("export " + dir + "/hybrid.json --out " + dir + "/hybrid");
+  EXPECT_EQ(h.status, 0) << h.err;
+  EXPECT_NE(h.err.find("scenario.discretization is \"none\" (the hybrid controller)"), std::string::npos) << h.err;
 }
 
 // examples/runtime_loop.cpp integrates the plant by RK4 (10 steps per sample), mrac simulate by
