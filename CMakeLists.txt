@@ -45,8 +45,11 @@ target_compile_features(mrac_runtime PUBLIC cxx_std_20)
 # (AVX code then uses unaligned loads), and the system's malloc, 16-byte aligned on 64-bit
 # platforms, as the heap. Not under AddressSanitizer, whose malloc promises only 8 bytes (a sanitized
 # build is built, and consumed, with one set of flags).
-if(CMAKE_SIZEOF_VOID_P EQUAL 8 AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
-  target_compile_definitions(mrac_runtime PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
+if(CMAKE_SIZEOF_VOID_P EQUAL 8)
+  target_compile_definitions(mrac_runtime PUBLIC EIGEN_MAX_ALIGN_BYTES=16)
+  if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
+    target_compile_definitions(mrac_runtime PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  endif()
 endif()
 target_compile_options(mrac_runtime PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 set_target_properties(mrac_runtime PROPERTIES EXPORT_NAME runtime)

@@ -18,18 +18,21 @@ grep -q '"sampling_period": 0.001' "$work/design.json"
 "$work/consumer/consumer" "$work/export/runtime.txt"
 # Built for this CPU (-march=native: AVX where it has it), as robot code often is: Eigen's
 # alignment must agree with the library's (it crashed in ~RuntimeParameters before).
-native=(-DCMAKE_CXX_FLAGS=-march=native)
-for arg in "$@"; do
-  case "$arg" in
-    -DCMAKE_CXX_FLAGS=*) native=("$arg -march=native") ;;  # the build's flags, and this CPU's
-  esac
-done
-for arg in "$@"; do
-  case "$arg" in -DCMAKE_CXX_FLAGS=*) ;; *) native+=("$arg") ;; esac
-done
-cmake -S "$here" -B "$work/native" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release "${native[@]}" >/dev/null
-cmake --build "$work/native" >/dev/null
-"$work/native/consumer" "$work/export/runtime.txt"
+# Not in a sanitized build: its allocator is Eigen's own on both sides (docs/runtime.md).
+if [[ "$*" != *-fsanitize=* ]]; then
+  native=(-DCMAKE_CXX_FLAGS=-march=native)
+  for arg in "$@"; do
+    case "$arg" in
+      -DCMAKE_CXX_FLAGS=*) native=("$arg -march=native") ;;  # the build's flags, and this CPU's
+    esac
+  done
+  for arg in "$@"; do
+    case "$arg" in -DCMAKE_CXX_FLAGS=*) ;; *) native+=("$arg") ;; esac
+  done
+  cmake -S "$here" -B "$work/native" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release "${native[@]}" >/dev/null
+  cmake --build "$work/native" >/dev/null
+  "$work/native/consumer" "$work/export/runtime.txt"
+fi
 # The toolkit: a project linking mrac::toolkit simulates the same design and prints the errors
 # `mrac simulate` prints.
 cmake -S "$here/toolkit" -B "$work/toolkit" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
