@@ -726,11 +726,13 @@ SignalSpec read_signal(const Node& node, const std::string& directory) {
     s.offset = r.number("offset", 0.0);
   } else if (s.type == "csv") {
     s.kind = SignalKind::csv;
-    const std::string file = r.string("file");
+    const Node file_node = r.at("file");
+    const std::string file = config::resolve_path(file_node.string(), file_node.path(), directory);
     const std::string column = r.string("column");
     const std::string time_column = r.string("time_column", "t");
-    const std::filesystem::path full = std::filesystem::path(directory) / file;
-    const CsvTable table = read_csv(full.string());
+    // The effective design names the file absolutely, as a trajectory's: it reruns from any folder.
+    if (Json* twin = node.twin()) (*twin)["file"] = std::filesystem::absolute(file).lexically_normal().string();
+    const CsvTable table = read_csv(file);
     s.times = table.column(time_column);
     s.values = table.column(column);
     require_strictly_increasing(table, time_column);

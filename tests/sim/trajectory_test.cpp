@@ -385,6 +385,24 @@ TEST(TrajectoryDesign, EffectiveDesignStatesTheSectionAndTheFileRelativeToTheDes
   EXPECT_EQ(again.scenario.trajectory->qddot, d2.scenario.trajectory->qddot);
 }
 
+// A CSV reference's effective design names its file absolutely, as a trajectory's does: the
+// config.json of an output folder reruns from there (it looked for the file beside itself).
+TEST(Trajectory, ACsvReferencesEffectiveDesignRunsFromAnotherFolder) {
+  const std::string dir = testing::temp_dir("csv_reference_effective");
+  testing::write_text(dir + "/ref.csv", "t,r\n0,0\n1,0.5\n2,0.5\n");
+  Json j = Json::parse(testing::read_text(testing::source_path("data/paper/mrac.json")));
+  j["scenario"]["duration"] = 2;
+  j["scenario"]["reference"] = {{"type", "csv"}, {"file", "ref.csv"}, {"column", "r"}};
+  testing::write_text(dir + "/design.json", j.dump());
+  const Design d = load_design(dir + "/design.json");
+  const std::string file = Json::parse(d.effective_json)["scenario"]["reference"]["file"];
+  EXPECT_TRUE(std::filesystem::path(file).is_absolute()) << file;
+  EXPECT_TRUE(std::filesystem::equivalent(file, dir + "/ref.csv")) << file;
+  const Design again = parse_design(d.effective_json, "config.json", testing::temp_dir("csv_reference_elsewhere"));
+  ASSERT_EQ(again.scenario.reference.size(), d.scenario.reference.size());
+  EXPECT_EQ(again.scenario.reference[0].values, d.scenario.reference[0].values);
+}
+
 std::string refusal(const Json& j) {
   try {
     simtest::design_from(j);
