@@ -45,6 +45,8 @@ void check_writable_parent(const std::filesystem::path& target, const std::strin
   std::error_code ec;
   while (!std::filesystem::exists(folder, ec) && folder.has_parent_path() && folder.parent_path() != folder)
     folder = folder.parent_path();
+  // A relative path whose first folder is missing ("runs/a" with no runs/): it goes in "." .
+  if (!std::filesystem::exists(folder, ec) && folder.is_relative()) folder = ".";
   if (std::filesystem::exists(folder, ec) && !std::filesystem::is_directory(folder, ec))
     fail(option, "cannot write into \"" + target.string() + "\": \"" + folder.string() + "\" is a file, not a folder");
   const std::filesystem::path probe = folder / (".mrac-probe" + unique_suffix());

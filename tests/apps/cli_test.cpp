@@ -115,6 +115,18 @@ TEST(Cli, ModelStatesTakesEitherNamesAndFailsCleanly) {
   EXPECT_FALSE(fs::exists(dir + "/c_out.csv"));
 }
 
+// A relative --out whose first folder is missing ("runs/a/b" with no runs/) is made, as synth's
+// is: the writability probe looked for the missing folder itself and refused it.
+TEST(Cli, ARelativeOutWithMissingFoldersIsMade) {
+  const std::string dir = temp_dir("cli_relative_out");
+  const fs::path before = fs::current_path();
+  fs::current_path(dir);
+  const auto r = run_mrac("simulate " + source_path("data/paper/mrac.json") + " --out runs/a/b");
+  fs::current_path(before);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir + "/runs/a/b/metrics.json"));
+}
+
 TEST(Cli, HelpAndVersion) {
   auto r = run_mrac("--help");
   EXPECT_EQ(r.status, 0);
