@@ -6,6 +6,11 @@
 
 namespace mrac {
 
+// Beyond this relative mismatch between W(s) and W_m(s) at the test points the gains are refused:
+// a correct synthesis matches to rounding (1e-16 to 1e-12 for lambda within a few decades of the
+// model's poles), and the paper's premise W = W_m no longer holds.
+constexpr double kMatchingRefused = 1e-6;
+
 namespace {
 
 Eigen::VectorXd coeffs(std::initializer_list<double> c) {
@@ -117,6 +122,18 @@ JointGains synthesize_joint(const TransferFunction& W_m_in, const SynthesisOptio
   g.W_phi = {d0lam_plus_d2, den};
   g.poles = roots(den);
   g.matching_error = relative_mismatch(g.W, g.W_m, matching_test_points(g.W_m));
+  // Gains that overflow, or that realize W_m only with a large error (a lambda far from the
+  // model's poles cancels in double precision), make a loop that is not the reference model's.
+  const double gains[] = {g.lambda, g.d0, g.d1, g.d2, g.k, g.l};
+  for (double v : gains)
+    if (!std::isfinite(v))
+      fail(options.lambda_path, "the synthesized gains are not finite (lambda = " + format_number(g.lambda) +
+                                    ", l = " + format_number(g.l) + "): choose them nearer the reference model's poles");
+  if (!(g.matching_error <= kMatchingRefused))
+    fail(options.lambda_path, "the synthesized loop W(s) matches W_m(s) only to a relative error of " +
+                                  format_number(g.matching_error) + " (more than " + format_number(kMatchingRefused) +
+                                  "): lambda = " + format_number(g.lambda) +
+                                  " is too far from the reference model's poles for double precision");
   return g;
 }
 

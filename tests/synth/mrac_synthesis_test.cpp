@@ -189,5 +189,26 @@ TEST(MracSynthesis, ThirdOrderAcceptsMatchingLambda) {
   EXPECT_LT(g.matching_error, kIdentityTol);
 }
 
+// A lambda so far from the model's poles that the gains overflow (1e300) or the realized loop
+// cancels away in double precision (1e100: W matches W_m to 500, not to rounding) is refused
+// at controller.lambda, where synthesis reported null gains or exit 0 before.
+TEST(MracSynthesis, ALambdaBeyondDoublePrecisionIsRefused) {
+  for (const double lambda : {1e300, 1e100}) {
+    SynthesisOptions o;
+    o.lambda = lambda;
+    o.lambda_path = "d.json: controller.lambda";
+    try {
+      synthesize_mrac({tf({25}, {1, 10, 25})}, o, {"d.json: reference_model"});
+      ADD_FAILURE() << "lambda " << lambda << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("d.json: controller.lambda: the synthesized", 0), 0u) << e.what();
+    }
+  }
+  SynthesisOptions ok;
+  ok.lambda = 1e3;  // three decades from the poles: matched to rounding
+  const SynthesisResult r = synthesize_mrac({tf({25}, {1, 10, 25})}, ok, {"d.json: reference_model"});
+  EXPECT_LT(r.max_matching_error, 1e-12);
+}
+
 }  // namespace
 }  // namespace mrac
