@@ -1004,6 +1004,10 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
       }
     } else {
       s.payload_delta_theta = pr.at("delta_theta").vector(p);
+      // The plant after the payload must be an arm as robot.theta is (D(q) positive definite);
+      // a chain's theta is checked through its bodies, a change of base parameters cannot be.
+      if (!robot.chain && robot.theta.size() == 5)
+        check_two_link_theta(robot.theta + s.payload_delta_theta, pr.child_path("delta_theta") + " (robot.theta + delta_theta)");
     }
     pr.finish();
   }

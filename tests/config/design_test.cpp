@@ -31,6 +31,19 @@ void expect_refusal(const std::string& text, const std::string& fragment) {
   EXPECT_NE(message.find(fragment), std::string::npos) << "message: " << message;
 }
 
+// A payload given as delta_theta must leave an arm (theta1, theta2 > 0, theta1 theta2 >
+// theta3^2), as robot.theta must be: one that zeroed theta1 ran and diverged at its time.
+TEST(Design, APayloadThatLeavesNoArmIsRefused) {
+  const std::string base = std::string(kMinimal).substr(0, std::string(kMinimal).rfind('}'));
+  const auto with = [&](const std::string& delta) {
+    return base + R"(, "scenario": {"duration": 2, "reference": {"type": "step", "amplitude": 1},
+      "payload": {"time": 1, "delta_theta": )" + delta + "}}}";
+  };
+  parse_design(with("[0.5, 0, 0, 0.5, 0.1]"), "d.json");
+  expect_refusal(with("[-9, 0, 0, 0.5, 0.1]"),
+                 "scenario.payload.delta_theta (robot.theta + delta_theta): theta1 and theta2 must be > 0");
+}
+
 TEST(Design, LoadsThePaperDesignWithItsTheta) {
   const Design d = load_design(testing::source_path("data/paper/mrac.json"));
   ASSERT_EQ(d.robot.joints, 2);
