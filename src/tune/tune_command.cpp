@@ -150,6 +150,19 @@ TuneSummary run_tune_command(const std::string& design_path, const std::string& 
   }
   saturation_flags(after, "tuning", flag);
   saturation_flags(held_after, "held-out", flag);
+  // A constraint the tuned design breaks, and a scenario it diverges in: the cost alone (a
+  // penalty) hides both.
+  for (std::size_t c = 0; c < spec.constraints.size() && c < after.constraints.size(); ++c)
+    if (after.constraints[c] > 0)
+      flag("the tuned design breaks constraint " + std::to_string(c) + " (" + spec.constraints[c].metric + " <= " +
+           format_number(spec.constraints[c].max) + "): it reaches " +
+           format_number(spec.constraints[c].max + after.constraints[c]) +
+           " over the tuning scenarios; no design the search found meets it");
+  for (const auto* ev : {&after, &held_after})
+    for (const auto& sc : ev->scenarios)
+      if (sc.result.diverged)
+        flag("with the tuned design, " + std::string(ev == &after ? "tuning" : "held-out") + " scenario \"" + sc.name +
+             "\" diverges at t = " + format_number(sc.result.diverged_at) + " s (" + sc.result.divergence_reason + ")");
   Json stages = Json::array();
   for (const auto& s : opt.stages)
     stages.push_back({{"stage", s.stage}, {"algorithm", s.algorithm}, {"termination", s.termination},

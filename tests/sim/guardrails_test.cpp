@@ -268,6 +268,36 @@ TEST(TuneFlags, ReportsThatTheBestDesignSaturatesAndAVariableOnItsBound) {
   EXPECT_GT(share, 0.5);
 }
 
+// A constraint no design meets, and a tuning scenario the tuned design diverges in, are
+// flagged: the cost (a penalty) alone hid both, and the run said only "cost x -> x".
+TEST(TuneFlags, ReportsABrokenConstraintAndADivergedScenario) {
+  const std::string dir = temp_dir("tune_flags_constraint");
+  const std::string spec = R"({"robot": {"model": "two_link_planar", "physical": {"masses": [3, 2], "lengths": [0.5, 0.4]},
+      "q1_offset": -1.5707963267948966},
+    "reference_model": {"natural_frequency": 6, "damping": 1},
+    "controller": {"type": "mrac", "lambda": 10, "observer": {"bandwidth": 150, "damping": 1}, "gamma": 0.01,
+      "projection": {"bounds_scale": [0.5, 1.5], "delta": 0.05}},
+    "scenario": {"duration": 1, "reference": {"type": "step", "amplitude": 0.5, "time": 0.2}, "theta_hat0_scale": 0.8,
+      "sampling_period": 0.001, "discretization": "zoh", "integrator": {"method": "rk4", "dt": 0.001}},
+    "tune": {"variables": [{"name": "gamma", "path": "controller.gamma", "lower": 0.001, "upper": 0.01, "log": true}],
+      "cost": {"ise": 1, "divergence_penalty": 1000},
+      "scenarios": [{"name": "nominal"}, {"name": "tight", "patch": {"divergence_bound": 0.01}}],
+      "global": {"algorithm": "GN_ISRES", "max_evaluations": 6}, "local": {"algorithm": "LN_COBYLA", "max_evaluations": 6},
+      "seed": 1, "constraints": [{"metric": "max_abs_torque", "max": 1}]}})";
+  write_text(dir + "/design.json", spec);
+  const CommandResult r = run_mrac("tune " + dir + "/design.json --out " + dir + "/out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("tune: the tuned design breaks constraint 0 (max_abs_torque <= 1)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("tune: with the tuned design, tuning scenario \"tight\" diverges at t = "), std::string::npos) << r.err;
+  const Json report = Json::parse(read_text(dir + "/out/report.json"));
+  EXPECT_FALSE(report["feasible"].get<bool>());
+  int flagged = 0;
+  for (const auto& f : report["flags"])
+    flagged += f.get<std::string>().find("breaks constraint 0") != std::string::npos ||
+               f.get<std::string>().find("\"tight\" diverges") != std::string::npos;
+  EXPECT_EQ(flagged, 2) << report["flags"].dump(1);
+}
+
 // ---- the design file ------------------------------------------------------------------------
 
 TEST(TorqueLimit, NullMeansNoLimitForThatJointAndTheEffectiveDesignReloads) {
