@@ -698,7 +698,12 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
         else { times.push_back(t_out); is_output.push_back(true); }
         ++next_out;
       }
-      if (times.back() != t1) { times.push_back(t1); is_output.push_back(false); }
+      // The run's end is always a row, also when output_interval does not divide the duration
+      // (final_error and end_time are then at the end, not at the last multiple of the interval).
+      if (times.back() != t1) {
+        times.push_back(t1);
+        is_output.push_back(k + 2 == bounds.size());
+      }
       loop.begin_segment(x, t0, t1);
       std::size_t idx = 0;
       auto observer = [&](const State& xs, double t) {

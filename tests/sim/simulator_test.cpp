@@ -53,6 +53,20 @@ bool all_finite(const Log& log) {
 
 // ---- 2. exact parameters: q = W_m r ------------------------------------------------------
 
+// An output interval that does not divide the duration (7 ms into 0.5 s): the run's end is still
+// a row, so that end_time and final_error are at the end, not at the last multiple of 7 ms.
+TEST(SimOutputs, TheRunsEndIsARowWhateverTheInterval) {
+  Json j = simtest::paper_json("mrac");
+  j["scenario"]["duration"] = 0.5;
+  j["scenario"]["output_interval"] = 0.007;
+  const auto r = simtest::run(j);
+  ASSERT_FALSE(r.log.rows.empty());
+  EXPECT_EQ(r.log.rows.back()[0], 0.5);
+  EXPECT_NEAR(r.log.rows[r.log.rows.size() - 2][0], 0.497, 1e-12);
+  EXPECT_EQ(r.result.end_time, 0.5);
+  EXPECT_EQ(r.result.output_rows, r.log.rows.size());
+}
+
 TEST(SimMrac, ExactParametersGiveTheReferenceModelOutput) {
   const simtest::Run r = run(exact_mrac(5.0));
   ASSERT_FALSE(r.result.diverged);
