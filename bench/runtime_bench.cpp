@@ -1,9 +1,12 @@
 // One step() of the embeddable runtime: the paper's MRAC (data/paper/mrac.json at 1 kHz, ZOH)
-// and issue 13's arm with the saturation remedy, which solves with D_hat while saturated.
+// and issue 13's arm with the saturation remedy, which solves with D_hat while saturated; then
+// the worst step of a run, which the mean hides.
 // Run: build/release/bench/mrac_bench --benchmark_filter=runtime
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <vector>
 
 #include "config/design.h"
@@ -37,9 +40,43 @@ void runtime_step_saturated_applied(benchmark::State& state) {
 void runtime_step_chain_7joint(benchmark::State& state) { step(state, "examples/arms/iiwa7_mrac.json"); }
 void runtime_step_chain_6joint(benchmark::State& state) { step(state, "examples/arms/ur5_mrac.json"); }
 
+// The worst step, not the mean: 600 samples of a slow ramp of every joint, q = 0.3 (1 - e^{-k/200})
+// rad with r = 0.3, each step timed in the thread's CPU time. With a chain's physically consistent
+// estimate the projection's cutting-plane rounds vary per sample (docs/runtime.md, "Not done
+// yet"); counters: the largest step [us] and the steps above 100 us.
+void worst_step(benchmark::State& state, const char* file) {
+  mrac::Design d = mrac::load_design(std::string(MRAC_SOURCE_DIR) + "/data/" + file);
+  d.scenario.sampling_period = 1e-3;
+  const mrac::RuntimeParameters parameters = mrac::runtime_parameters(d);
+  double worst = 0, slow = 0;
+  for (auto _ : state) {
+    mrac::MracRuntime runtime(parameters);
+    const auto n = static_cast<std::size_t>(runtime.dof());
+    std::vector<double> q(n), r(n, 0.3), u(n);
+    worst = 0, slow = 0;
+    for (int k = 0; k < 600; ++k) {
+      for (auto& x : q) x = 0.3 * (1 - std::exp(-0.005 * k));
+      timespec a{}, b{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &a);
+      runtime.step(q.data(), r.data(), u.data());
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &b);
+      const double us = 1e6 * static_cast<double>(b.tv_sec - a.tv_sec) + 1e-3 * static_cast<double>(b.tv_nsec - a.tv_nsec);
+      if (k > 0) worst = std::max(worst, us);  // the first step touches cold memory
+      slow += us > 100;
+    }
+    benchmark::DoNotOptimize(u[0]);
+  }
+  state.counters["max_step_us"] = worst;
+  state.counters["steps_over_100us"] = slow;
+}
+void runtime_worst_step_chain_6joint(benchmark::State& state) { worst_step(state, "examples/arms/ur5_mrac.json"); }
+void runtime_worst_step_paper_mrac(benchmark::State& state) { worst_step(state, "paper/mrac.json"); }
+
 }  // namespace
 
 BENCHMARK(runtime_step_paper_mrac)->Unit(benchmark::kNanosecond);
 BENCHMARK(runtime_step_saturated_applied)->Unit(benchmark::kNanosecond);
 BENCHMARK(runtime_step_chain_6joint)->Unit(benchmark::kMicrosecond);
 BENCHMARK(runtime_step_chain_7joint)->Unit(benchmark::kMicrosecond);
+BENCHMARK(runtime_worst_step_paper_mrac)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(runtime_worst_step_chain_6joint)->Unit(benchmark::kMillisecond)->Iterations(1);

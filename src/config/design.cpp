@@ -858,7 +858,7 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
           const double v = evaluate_signal(sig, at);
           lo = std::min(lo, v), hi = std::max(hi, v);
         }
-      const std::string unit = J.type == JointType::prismatic ? "m" : "rad";
+      const std::string unit = J.position_unit();
       if (lo < J.position_min || hi > J.position_max)
         warn(r.child_path("reference") + (per_joint_reference ? "[" + std::to_string(i) + "]" : "") + ": reaches " +
              format_number(lo < J.position_min ? lo : hi) + " " + unit + ", outside joint '" + J.name + "''s limits [" +

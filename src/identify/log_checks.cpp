@@ -72,13 +72,6 @@ std::string joint_column(const std::string& name, const char* symbol, std::size_
   return "column \"" + name + "\" (" + symbol + std::to_string(j + 1) + ")";
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
 double mad(const std::vector<double>& v) {
   const double m = median(v);
   std::vector<double> dev;
@@ -221,6 +214,13 @@ double correlation_at(const Eigen::VectorXd& v, const Eigen::VectorXd& dx, int l
 }
 
 }  // namespace
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
 
 std::string millisecond_hint(const LogDiagnostics& d) {
   if (!(d.median_dt >= kMillisecondStep)) return "";

@@ -32,6 +32,9 @@ LogDiagnostics diagnose_log(const std::string& file, const std::vector<std::stri
 // is kept).
 std::vector<std::size_t> non_stale_rows(const Eigen::MatrixXd& q);
 
+// The median of v (0 when empty).
+double median(std::vector<double> v);
+
 // For an error about the log's rate: "" or " (its median time step is 10 s: ...milliseconds?)"
 // when the steps are as long as kMillisecondStep, the mark of times logged in milliseconds.
 std::string millisecond_hint(const LogDiagnostics& d);

@@ -136,15 +136,13 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
       // would put the blame on an ordinary step).
       std::vector<double> steps(static_cast<std::size_t>(rows - 1));
       for (Eigen::Index i = 1; i < rows; ++i) steps[static_cast<std::size_t>(i - 1)] = t[i] - t[i - 1];
-      std::vector<double> sorted = steps;
-      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
-      const double median = sorted[sorted.size() / 2];
+      const double median_step = median(steps);
       for (Eigen::Index i = 1; i < rows; ++i) {
         const double step = steps[static_cast<std::size_t>(i - 1)];
-        if (std::abs(step - median) > 0.01 * median)
+        if (std::abs(step - median_step) > 0.01 * median_step)
           fail(spec.file + ":" + std::to_string(lines[static_cast<std::size_t>(i)]) + ":" +
                    std::to_string(table.index(spec.t) + 1),
-               "uneven time step " + format_number(step) + " s (median " + format_number(median) +
+               "uneven time step " + format_number(step) + " s (median " + format_number(median_step) +
                    " s, tolerance 1 %): filtering and differentiation need a uniform grid; set "
                    "identify.preprocess.resample_dt");
       }

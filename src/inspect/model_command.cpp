@@ -2,10 +2,11 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include "common/error.h"
 #include "config/design.h"
@@ -114,10 +115,13 @@ void evaluate_model(const std::string& design_path, const std::string& states_cs
     }
   } staged{staging};
   {
-    std::FILE* probe = std::fopen(staging.string().c_str(), "w");
-    if (!probe) fail(out_csv, std::string("cannot open for writing: ") + std::strerror(errno));
-    std::fclose(probe);
-    CsvWriter out(staging.string(), header);
+    std::optional<CsvWriter> writer;
+    try {
+      writer.emplace(staging.string(), header);
+    } catch (const std::runtime_error&) {
+      fail(out_csv, std::string("cannot open for writing: ") + std::strerror(errno));
+    }
+    CsvWriter& out = *writer;
     Eigen::VectorXd vq(n), vqd(n), vqdd(n), g(n);
     Eigen::MatrixXd D(n, n), C(n, n);
     std::vector<double> row(header.size());
@@ -127,9 +131,6 @@ void evaluate_model(const std::string& design_path, const std::string& states_cs
       model->coriolis(d.robot.theta, vq, vqd, C);
       model->gravity(d.robot.theta, vq, g);
       const Eigen::VectorXd tau = D * vqdd + C * vqd + g;
-      if (!tau.allFinite() || !D.allFinite())
-        fail(states_csv + ":" + std::to_string(states.lines[r]), "the dynamics overflow at this state (a value far "
-                                                                  "beyond the arm's range?)");
       for (int i = 0; i < n; ++i) row[i] = tau[i], row[n + i] = g[i];
       for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) row[2 * n + i * n + j] = D(i, j);

@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "common/error.h"
+#include "common/number_text.h"
 
 namespace mrac {
 
@@ -141,16 +142,7 @@ namespace {
 
 // Beyond any logged SI quantity (a nanosecond UNIX time is 1.7e18): a value past it is a logging
 // fault, and its square would overflow the solvers' sums of squares.
-constexpr double kMaxMagnitude = 1e100;
-
-// A number as C's strtod writes and reads it, a leading '+' included (printf's %+e).
-bool parse_number(const std::string& f, double& value) {
-  const char* b = f.data();
-  const char* e = f.data() + f.size();
-  if (b != e && *b == '+' && b + 1 != e && b[1] != '-' && b[1] != '+') ++b;
-  const auto result = std::from_chars(b, e, value);
-  return b != e && result.ec == std::errc() && result.ptr == e;
-}
+constexpr double kMaxMagnitude = 1e100;  // the message below names it
 
 // One more field than the header, the last one empty: a trailing comma, as many loggers write.
 void drop_trailing_empty(std::vector<std::string>& fields, std::size_t expected) {

@@ -46,6 +46,8 @@ struct ChainJoint {
   double position_max = std::numeric_limits<double>::infinity();
   double velocity_limit = std::numeric_limits<double>::infinity(); // [rad/s] or [m/s]
   double effort_limit = std::numeric_limits<double>::infinity();   // [N m] or [N]
+  // The unit of its position: "m" for a prismatic joint, else "rad".
+  const char* position_unit() const { return type == JointType::prismatic ? "m" : "rad"; }
 };
 
 struct ChainDescription {

@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -20,6 +19,7 @@
 #include <string_view>
 
 #include "common/error.h"
+#include "common/number_text.h"
 
 namespace mrac {
 namespace {
@@ -86,10 +86,8 @@ std::string at_line(const std::string& source, const tinyxml2::XMLElement& e) {
 // One finite number, all of the text, as urdfdom reads one: leading blanks and '+' allowed.
 bool finite_number(std::string_view text) {
   while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front()))) text.remove_prefix(1);
-  if (text.size() > 1 && text.front() == '+' && text[1] != '-' && text[1] != '+') text.remove_prefix(1);
   double value = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), value);
-  return !text.empty() && r.ec == std::errc() && r.ptr == text.data() + text.size() && std::isfinite(value);
+  return parse_number(text, value) && std::isfinite(value);
 }
 
 // Numbers separated by blanks, `count` of them, each finite.

@@ -3,7 +3,6 @@
 #include <Eigen/LU>  // a rotation's determinant
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +14,7 @@
 
 #include <Eigen/LU>  // determinant
 
+#include "common/number_text.h"
 #include "control/controller.h"
 #include "control/discrete_mrac.h"
 #include "control/physical_projection.h"
@@ -131,9 +131,7 @@ class Fields {
     for (std::size_t i = 0; i < l.values.size(); ++i) {
       const std::string& text = l.values[i];
       double x = 0;
-      const auto r = std::from_chars(text.data(), text.data() + text.size(), x);
-      if (r.ec != std::errc() || r.ptr != text.data() + text.size())
-        fail(l.number, key + ": \"" + text + "\" is not a number");
+      if (!parse_number(text, x)) fail(l.number, key + ": \"" + text + "\" is not a number");
       if (!std::isfinite(x)) fail(l.number, key + ": \"" + text + "\" is not finite");
       v[static_cast<Eigen::Index>(i)] = x;
     }
@@ -255,20 +253,19 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
   RuntimeParameters p;
   p.robot = f.word("robot");
   if (p.robot != "two_link_planar" && p.robot != "serial_chain")
-    throw std::runtime_error(path + ": robot: \"" + p.robot +
-                             "\" is not a model the runtime has (two_link_planar, serial_chain)");
+    f.refuse("robot", "\"" + p.robot + "\" is not a model the runtime has (two_link_planar, serial_chain)");
   const bool chain = p.robot == "serial_chain";
   if (!chain) {
     p.gravity = f.number("gravity");
     p.q1_offset = f.number("q1_offset");
   }
   p.sample_period = f.number("sample_period");
-  if (!(p.sample_period > 0)) throw std::runtime_error(path + ": sample_period: must be > 0 [s]");
+  if (!(p.sample_period > 0)) f.refuse("sample_period", "must be > 0 [s]");
   const std::string method = f.word("method");
-  if (method != "zoh" && method != "tustin") throw std::runtime_error(path + ": method: must be zoh or tustin");
+  if (method != "zoh" && method != "tustin") f.refuse("method", "must be zoh or tustin");
   p.method = method == "zoh" ? Discretization::zoh : Discretization::tustin;
   const int n = f.integer("joints", 1, 64);
-  if (!chain && n != 2) throw std::runtime_error(path + ": joints: the two-link arm has 2");
+  if (!chain && n != 2) f.refuse("joints", "the two-link arm has 2");
   for (int i = 0; i < n; ++i) {
     const std::string j = "joint" + std::to_string(i + 1) + ".";
     const Eigen::VectorXd g = f.vector(j + "lambda_d0_d1_d2_k_l", 6);
@@ -297,12 +294,12 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
       j.link = "link" + std::to_string(i + 1);
       const std::string type = f.word(k + "type");
       if (type != "revolute" && type != "prismatic")
-        throw std::runtime_error(path + ": " + k + "type: must be revolute or prismatic");
+        f.refuse(k + "type", "must be revolute or prismatic");
       j.type = type == "revolute" ? JointType::revolute : JointType::prismatic;
       j.origin_R = rows(f.vector(k + "origin_R", 9), 3, 3);
       j.origin_p = f.vector(k + "origin_p", 3);
       j.axis = f.vector(k + "axis", 3);
-      if (!(j.axis.norm() > 0)) throw std::runtime_error(path + ": " + k + "axis: must not be zero");
+      if (!(j.axis.norm() > 0)) f.refuse(k + "axis", "must not be zero");
       const Eigen::VectorXd body = f.vector(k + "mass_com_inertia", 13);
       j.body.mass = body[0];
       j.body.com = body.segment<3>(1);
@@ -319,11 +316,11 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
     c.tip_p = f.vector("chain.tip_p", 3);
     const Eigen::VectorXd independent = f.vector("base.independent");
     np = independent.size();
-    if (np < 1 || np > 11 * n) throw std::runtime_error(path + ": base.independent: needs 1 to 11 n indices");
+    if (np < 1 || np > 11 * n) f.refuse("base.independent", "needs 1 to 11 n indices");
     for (Eigen::Index k = 0; k < np; ++k) {
       const double x = independent[k];
       if (!(x >= 0 && x < 11 * n) || x != static_cast<int>(x))
-        throw std::runtime_error(path + ": base.independent: indices must be integers in [0, 11 n)");
+        f.refuse("base.independent", "indices must be integers in [0, 11 n)");
       if (std::find(p.base_independent.begin(), p.base_independent.end(), static_cast<int>(x)) != p.base_independent.end())
         f.refuse("base.independent", "index " + std::to_string(static_cast<int>(x)) + " is given twice");
       p.base_independent.push_back(static_cast<int>(x));
@@ -334,7 +331,7 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
     p.mrac.projection.consistency_margin = pc[1];
     if (p.mrac.projection.physically_consistent) {
       if (!(pc[1] > 0 && pc[1] < 1))
-        throw std::runtime_error(path + ": projection.physically_consistent_margin: the margin must be in (0, 1)");
+        f.refuse("projection.physically_consistent_margin", "the margin must be in (0, 1)");
       p.pi_hat0 = f.vector("pi_hat0", 11 * n);
     }
   }
@@ -364,7 +361,7 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
   }
   const std::string sat = f.word("saturation_adaptation");
   if (sat != "computed" && sat != "stop" && sat != "applied")
-    throw std::runtime_error(path + ": saturation_adaptation: must be computed, stop or applied");
+    f.refuse("saturation_adaptation", "must be computed, stop or applied");
   m.saturation = sat == "stop" ? SaturationAdaptation::stop
                                : sat == "applied" ? SaturationAdaptation::applied : SaturationAdaptation::computed;
   p.theta_hat0 = f.vector("theta_hat0", np);
@@ -383,7 +380,7 @@ RuntimeParameters read_runtime_parameters(const std::string& path) {
   }
   if (chain && p.mrac.projection.physically_consistent && (p.base_K * p.pi_hat0 - p.theta_hat0).norm() >
                                                                 1e-9 * std::max(1.0, p.theta_hat0.norm()))
-    throw std::runtime_error(path + ": pi_hat0: K pi_hat0 must equal theta_hat0");
+    f.refuse("pi_hat0", "K pi_hat0 must equal theta_hat0");
   f.finish();
   return p;
 }

@@ -370,9 +370,8 @@ SimulationResult simulate_into(const Design& design, const std::filesystem::path
 std::string position_unit(const Design& design, int joint) {
   if (!design.robot.chain) return "rad";
   const auto& joints = design.robot.chain->description().joints;
-  return joint >= 0 && joint < static_cast<int>(joints.size()) && joints[static_cast<std::size_t>(joint)].type == JointType::prismatic
-             ? "m"
-             : "rad";
+  return joint >= 0 && joint < static_cast<int>(joints.size()) ? joints[static_cast<std::size_t>(joint)].position_unit()
+                                                               : "rad";
 }
 
 }  // namespace mrac
