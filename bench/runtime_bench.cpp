@@ -36,7 +36,9 @@ void runtime_step_saturated_applied(benchmark::State& state) {
   step(state, "examples/saturation/arm_4kg_step_applied.json");
 }
 // Serial chains (48 base parameters for the 7-joint arm, 40 for the 6-joint one), estimates kept
-// physically consistent (the default).
+// physically consistent (the default). 5000 steps, 5 s of the trajectory, always: the
+// projection's work depends on where the estimate is, so the mean over a number of steps the
+// library chooses would depend on the machine's speed.
 void runtime_step_chain_7joint(benchmark::State& state) { step(state, "examples/arms/iiwa7_mrac.json"); }
 void runtime_step_chain_6joint(benchmark::State& state) { step(state, "examples/arms/ur5_mrac.json"); }
 
@@ -76,7 +78,7 @@ void runtime_worst_step_paper_mrac(benchmark::State& state) { worst_step(state, 
 
 BENCHMARK(runtime_step_paper_mrac)->Unit(benchmark::kNanosecond);
 BENCHMARK(runtime_step_saturated_applied)->Unit(benchmark::kNanosecond);
-BENCHMARK(runtime_step_chain_6joint)->Unit(benchmark::kMicrosecond);
-BENCHMARK(runtime_step_chain_7joint)->Unit(benchmark::kMicrosecond);
+BENCHMARK(runtime_step_chain_6joint)->Unit(benchmark::kMicrosecond)->Iterations(5000);
+BENCHMARK(runtime_step_chain_7joint)->Unit(benchmark::kMicrosecond)->Iterations(5000);
 BENCHMARK(runtime_worst_step_paper_mrac)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(runtime_worst_step_chain_6joint)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -46,6 +46,7 @@ DiscreteMracController::DiscreteMracController(const RobotModel& model, const Mr
     physical_ = std::make_unique<ChainPhysicalProjection>(*physical->projection);
     estimate0_ = physical->pi_hat0;
     e_ = physical_->num_standard();
+    previous_.setZero(e_);
   }
   if ((torque_limit_.array() <= 0).all()) spec_.saturation = SaturationAdaptation::computed;
   int offset = 0;
@@ -161,8 +162,11 @@ void DiscreteMracController::adapt(double* x) {
 void DiscreteMracController::adapt_physical(double* x) {
   double* th = x + th_offset_;
   physical_->rate(theta_, descent_, dtheta_.data());
-  Eigen::Map<Eigen::VectorXd>(th, e_) += T_ * dtheta_;
-  physical_->project(th, true);
+  Eigen::Map<Eigen::VectorXd> estimate(th, e_);
+  previous_ = estimate;  // in the set: the last sample's projection kept it there
+  estimate += T_ * dtheta_;
+  physical_->project(th, true, previous_.data());
+  fallbacks_ += physical_->last_fallback();
 }
 
 void DiscreteMracController::update(const ControlInput& in, double* x, Eigen::VectorXd& u) {

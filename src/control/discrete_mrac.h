@@ -39,6 +39,9 @@ class DiscreteMracController final : public Controller {
   void velocity_estimate(const ControlInput& in, const double* x, Eigen::VectorXd& out) const override;
   bool discrete() const override { return true; }
   void update(const ControlInput& in, double* x, Eigen::VectorXd& u) override;
+  // Samples whose physically consistent projection ran out of its work bound and ended by
+  // bisection (ChainPhysicalProjection::project): in the set, not at its nearest point.
+  long projection_fallbacks() const { return fallbacks_; }
 
  private:
   struct Joint {
@@ -65,6 +68,8 @@ class DiscreteMracController final : public Controller {
   std::vector<Joint> joints_;
   // Scratch, sized once.
   Eigen::VectorXd v_, ev_, qhat_dot_, theta_, dtheta_, deficit_, u_last_, descent_;
+  Eigen::VectorXd previous_;  // a physical estimate before its sample's step: project()'s fallback
+  long fallbacks_ = 0;
   Eigen::MatrixXd Y_, Dhat_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   void adapt(double* x);  // theta_hat in x to the next sample

@@ -29,6 +29,21 @@ constexpr double kQpTolerance = 1e-10;
 // that matters.
 constexpr int kCutRounds = 12;
 constexpr double kCutSlack = 1e-6;
+// The bound on one project()'s QP work: factorizations of at most the cuts' count (test
+// ChainPhysicalProjection.KeepsEverySampleOfASlowRampInTheSetWithBoundedWork, where the most is
+// well below it).
+constexpr int kFactorizations = 96;
+// A body below its floor is cut along every eigenvector whose eigenvalue is within this fraction
+// of its scale above the floor, not only those below it: of two nearly equal eigenvalues the
+// eigenvectors turn within their plane at the next point, and a cut along one alone misses the
+// other by the square of that turn (rounds that gained a factor of 4 each).
+constexpr double kNearFloor = 0.1;
+// A constraint's normal is dependent on the passive ones when its pivot in M_PP's Cholesky
+// factor (the squared sine of its angle to their span, M having a unit diagonal) is below this:
+// an angle of 1e-4 rad, where a solve would amplify rounding by 1e8.
+constexpr double kDependent = 1e-8;
+// The bisection's steps: the segment's 2^-30.
+constexpr int kBisections = 30;
 // An armature's cut is triggered below its floor by more than this fraction of its scale: an
 // armature of 0 that rounding leaves at -1e-17 must not restart the integration.
 constexpr double kTrigger = 1e-12;
@@ -112,27 +127,40 @@ double worst(const Eigen::VectorXd& pi, int n, const Eigen::VectorXd& floor, con
 void BoundQp::reserve(int capacity) {
   M.setZero(capacity, capacity);
   L.setZero(capacity, capacity);
-  for (auto* v : {&b, &l, &s, &rhs}) v->setZero(capacity);
+  for (auto* v : {&b, &l, &s, &rhs, &g}) v->setZero(capacity);
   passive.assign(static_cast<std::size_t>(capacity), 0);
+  excluded.assign(static_cast<std::size_t>(capacity), 0);
   index.assign(static_cast<std::size_t>(capacity), 0);
 }
 
-// s on the passive set P (zero elsewhere) from M_PP s_P = -b_P: Cholesky in place, with a tiny
-// ridge for normals that are dependent (a body's and a box's can be).
+// s on the passive set P (zero elsewhere) from M_PP s_P = -b_P, by Cholesky row by row. A row
+// dependent on the rows before it, with l = 0 (a cold start's), leaves P: admit() brings it back
+// if it must act.
 void BoundQp::solve_passive(int k) {
+  ++used_;
   int m = 0;
-  for (int a = 0; a < k; ++a)
-    if (passive[static_cast<std::size_t>(a)]) index[static_cast<std::size_t>(m++)] = a;
-  for (int a = 0; a < k; ++a) s[a] = 0;
-  for (int i = 0; i < m; ++i) {
-    const int ai = index[static_cast<std::size_t>(i)];
-    for (int j = 0; j <= i; ++j) {
-      double v = M(ai, index[static_cast<std::size_t>(j)]) + (i == j ? 1e-12 : 0.0);
-      for (int c = 0; c < j; ++c) v -= L(i, c) * L(j, c);
-      L(i, j) = i == j ? std::sqrt(std::max(v, 1e-300)) : v / L(j, j);
+  for (int a = 0; a < k; ++a) {
+    s[a] = 0;
+    if (!passive[static_cast<std::size_t>(a)]) continue;
+    double pivot = M(a, a);
+    for (int j = 0; j < m; ++j) {
+      double v = M(a, index[static_cast<std::size_t>(j)]);
+      for (int c = 0; c < j; ++c) v -= L(m, c) * L(j, c);
+      L(m, j) = v / L(j, j);
+      pivot -= L(m, j) * L(m, j);
     }
-    rhs[i] = -b[ai];
+    if (!(pivot > kDependent * M(a, a))) {
+      if (l[a] == 0) {  // as the cold start's rows: leaving costs nothing
+        passive[static_cast<std::size_t>(a)] = 0;
+        continue;
+      }
+      pivot = kDependent * M(a, a);  // admitted independent, dependent in this order by rounding
+    }
+    L(m, m) = std::sqrt(pivot);
+    rhs[m] = -b[a];
+    index[static_cast<std::size_t>(m++)] = a;
   }
+  factored_ = m;
   for (int i = 0; i < m; ++i) {  // L y = rhs, then L^T s = y
     for (int c = 0; c < i; ++c) rhs[i] -= L(i, c) * rhs[c];
     rhs[i] /= L(i, i);
@@ -144,30 +172,81 @@ void BoundQp::solve_passive(int k) {
   }
 }
 
-void BoundQp::solve(int k, double tol) {
-  // Started with every initially violated constraint free (Lawson and Hanson add one at a
-  // time): for the mostly orthogonal normals here that is the answer after one factorization.
-  for (int a = 0; a < k; ++a) l[a] = 0, passive[static_cast<std::size_t>(a)] = b[a] < -tol;
-  for (int outer = 0; outer < 3 * k + 3; ++outer) {
+// Frees constraint t. When its normal is a combination of the passive ones' (n_t = sum alpha_i
+// n_i, from L), M_PP with t is singular, but the objective falls linearly along l_t = tau,
+// l_P -= tau alpha until the first l_i with alpha_i > 0 reaches 0: that one leaves. Without such
+// an i the cuts exclude each other, which only rounding can make: t stays out.
+bool BoundQp::admit(int k, int t) {
+  if (factored_ < 0) solve_passive(k);
+  const int m = factored_;
+  double pivot = M(t, t);
+  for (int i = 0; i < m; ++i) {  // y = L^-1 M_Pt
+    double v = M(t, index[static_cast<std::size_t>(i)]);
+    for (int c = 0; c < i; ++c) v -= rhs[c] * L(i, c);
+    rhs[i] = v / L(i, i);
+    pivot -= rhs[i] * rhs[i];
+  }
+  factored_ = -1;
+  if (pivot > kDependent * M(t, t)) {
+    passive[static_cast<std::size_t>(t)] = 1;
+    return true;
+  }
+  for (int i = m - 1; i >= 0; --i) {  // alpha = L^-T y
+    for (int c = i + 1; c < m; ++c) rhs[i] -= L(c, i) * rhs[c];
+    rhs[i] /= L(i, i);
+  }
+  double tau = std::numeric_limits<double>::infinity();
+  int leaving = -1;
+  for (int i = 0; i < m; ++i) {
+    const double li = l[index[static_cast<std::size_t>(i)]];
+    if (rhs[i] > 0 && li / rhs[i] < tau) tau = li / rhs[i], leaving = index[static_cast<std::size_t>(i)];
+  }
+  if (leaving < 0) {
+    excluded[static_cast<std::size_t>(t)] = 1;
+    return false;
+  }
+  for (int i = 0; i < m; ++i) {
+    double& li = l[index[static_cast<std::size_t>(i)]];
+    li = std::max(0.0, li - tau * rhs[i]);
+  }
+  l[t] = tau, passive[static_cast<std::size_t>(t)] = 1;
+  l[leaving] = 0, passive[static_cast<std::size_t>(leaving)] = 0;
+  return true;
+}
+
+int BoundQp::solve(int k, double tol, bool warm, int budget) {
+  // Cold, every initially violated constraint starts free (Lawson and Hanson add one at a time):
+  // for the mostly orthogonal normals here that is the answer after one factorization.
+  for (int a = 0; a < k; ++a) {
+    if (!warm) l[a] = 0;
+    passive[static_cast<std::size_t>(a)] = warm ? l[a] > 0 : b[a] < -tol;
+    excluded[static_cast<std::size_t>(a)] = 0;
+  }
+  used_ = 0;
+  factored_ = -1;
+  double objective = std::numeric_limits<double>::infinity();
+  for (int outer = 0; outer < 3 * k + 3 && used_ < budget; ++outer) {
     if (outer > 0) {  // free the most violated constraint
+      g.head(k).noalias() = M.topLeftCorner(k, k) * l.head(k);
+      g.head(k) += b.head(k);
+      const double f = 0.5 * l.head(k).dot(g.head(k) + b.head(k));
+      if (!(f < objective)) break;  // no progress: a degenerate cycle, or rounding
+      objective = f;
       int best = -1;
       double most = tol;
-      for (int a = 0; a < k; ++a) {
-        if (passive[static_cast<std::size_t>(a)]) continue;
-        double g = b[a];
-        for (int c = 0; c < k; ++c) g += M(a, c) * l[c];
-        if (-g > most) most = -g, best = a;  // violated: n_a . out < t_a
-      }
-      if (best < 0) return;
-      passive[static_cast<std::size_t>(best)] = 1;
+      for (int a = 0; a < k; ++a)
+        if (!passive[static_cast<std::size_t>(a)] && !excluded[static_cast<std::size_t>(a)] && -g[a] > most)
+          most = -g[a], best = a;  // violated: n_a . out < t_a
+      if (best < 0) break;
+      if (!admit(k, best)) continue;
     }
-    for (int inner = 0; inner < k + 1; ++inner) {
+    for (int inner = 0; inner < k + 1 && used_ < budget; ++inner) {
       solve_passive(k);
       bool finite = true;
       for (int a = 0; a < k; ++a) finite = finite && std::isfinite(s[a]);
-      if (!finite) {  // a passive set the ridge could not keep regular: no cut acts
+      if (!finite) {  // never expected with the dependence test: no cut acts rather than NaN
         for (int a = 0; a < k; ++a) l[a] = 0;
-        return;
+        return used_;
       }
       double alpha = 1;
       int blocking = -1;
@@ -180,14 +259,17 @@ void BoundQp::solve(int k, double tol) {
       if (blocking < 0) break;
       for (int a = 0; a < k; ++a)
         if (passive[static_cast<std::size_t>(a)] && l[a] <= 0) passive[static_cast<std::size_t>(a)] = 0, l[a] = 0;
+      factored_ = -1;
     }
   }
+  return used_;
 }
 
 ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi,
                                                  const Eigen::VectorXd& initial_pi, const Eigen::VectorXd& gamma,
                                                  const ProjectionSpec& box, double margin)
-    : K_(K), lower_(box.lower), upper_(box.upper), delta_(box.delta), gamma_(gamma) {
+    : K_(K), lower_(box.lower), upper_(box.upper), delta_(box.delta), gamma_(gamma), max_rounds_(kCutRounds),
+      max_factorizations_(kFactorizations) {
   const Eigen::Index p = K.rows(), m = K.cols();
   n_ = static_cast<int>(m / 11);
   if (m != 11 * n_ || nominal_pi.size() != m || gamma.size() != p || box.lower.size() != p)
@@ -205,6 +287,7 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
   cut_target_.setZero(cuts);
   cut_metric_.setZero(cuts);
   origin_.setZero(m);
+  trial_.setZero(m);
   theta_.setZero(K_.rows());  // sized here: the first projection must not allocate (step() in the runtime)
   cut_support_.assign(static_cast<std::size_t>(cuts), -1);
   cut_width_.assign(static_cast<std::size_t>(cuts), 0);
@@ -267,7 +350,8 @@ int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box) {
   for (int c = 0; c < n_; ++c) {
     if (!(scale_[c] > 0) || clear_of(pi + 10 * c, floor_[c])) continue;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(pseudo_inertia(pi + 10 * c));
-    for (int e = 0; e < 4 && k < capacity && eig.eigenvalues()[e] < floor_[c]; ++e) {
+    const double near = floor_[c] + kNearFloor * scale_[c];
+    for (int e = 0; e < 4 && k < capacity && eig.eigenvalues()[e] < (e == 0 ? floor_[c] : near); ++e) {
       pseudo_inertia_form_gradient(eig.eigenvectors().col(e), g);
       cut_normal_.col(k).setZero();
       for (int i = 0; i < 10; ++i) cut_normal_(10 * c + i, k) = g[i];
@@ -305,14 +389,17 @@ int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box) {
   return k;
 }
 
-bool ChainPhysicalProjection::project(double* pi_ptr, bool box) {
+bool ChainPhysicalProjection::project(double* pi_ptr, bool box, const double* inside) {
   const Eigen::Index m = K_.cols();
   Eigen::Map<Eigen::VectorXd> pi(pi_ptr, m);
+  rounds_ = factorizations_ = 0;
+  fallback_ = false;
   int k = add_cuts(pi_ptr, 0, box);
   if (k == 0) return false;
   origin_ = pi;
-  rounds_ = 0;
-  for (int first = 0; rounds_ < kCutRounds && k > 0;) {
+  bool done = false;
+  double previous = 0;  // the last round's reference
+  for (int first = 0; rounds_ < max_rounds_ && factorizations_ < max_factorizations_;) {
     // The projection of the origin onto {n_a . x >= t_a}: x = origin + sum l_a gn_a, l >= 0 from
     // the dual, each cut scaled to a unit metric and the largest violation's size.
     double reference = 0;
@@ -339,7 +426,11 @@ bool ChainPhysicalProjection::project(double* pi_ptr, bool box) {
         cut_qp_.M(a, b) = cut_qp_.M(b, a) = v / (sa * std::sqrt(cut_metric_[b]));
       }
     }
-    cut_qp_.solve(k, kQpTolerance);
+    // From the second round on the last multipliers (rescaled with the reference: l scales as
+    // 1 / reference) start the solve, the new cuts at 0.
+    for (int a = 0; a < k; ++a) cut_qp_.l[a] = a < first ? cut_qp_.l[a] * previous / reference : 0.0;
+    factorizations_ += cut_qp_.solve(k, kQpTolerance, first > 0, max_factorizations_ - factorizations_);
+    previous = reference;
     ++rounds_;
     pi = origin_;
     for (int a = 0; a < k; ++a)
@@ -350,9 +441,50 @@ bool ChainPhysicalProjection::project(double* pi_ptr, bool box) {
     }
     first = k;
     k = add_cuts(pi_ptr, k, true);
-    if (k == first) break;  // in the set (or out of storage)
+    if (k == first) {  // in the set, or out of storage
+      done = k < static_cast<int>(cut_target_.size()) || in_set(pi_ptr);
+      break;
+    }
+  }
+  if (!done && inside) bisect(pi_ptr, inside);
+  return true;
+}
+
+void ChainPhysicalProjection::set_budget(int rounds, int factorizations) {
+  max_rounds_ = std::clamp(rounds, 1, kCutRounds);  // the cuts' storage holds kCutRounds rounds
+  max_factorizations_ = std::max(factorizations, 1);
+}
+
+// In the set as add_cuts() sees it: no body below its floor, no armature below it by more than
+// its trigger, theta within the box's reach and its tolerance.
+bool ChainPhysicalProjection::in_set(const double* pi) {
+  for (int c = 0; c < n_; ++c)
+    if (scale_[c] > 0 && !clear_of(pi + 10 * c, floor_[c])) return false;
+  for (int j = 0; j < n_; ++j)
+    if (scale_[n_ + j] > 0 && pi[10 * n_ + j] < floor_[n_ + j] - kTrigger * scale_[n_ + j]) return false;
+  theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  for (Eigen::Index j = 0; j < theta_.size(); ++j) {
+    const double reach = delta_[j] * (1 + kBoxTolerance);
+    if (gamma_[j] > 0 && (theta_[j] > upper_[j] + reach || theta_[j] < lower_[j] - reach)) return false;
   }
   return true;
+}
+
+// The set is convex and holds inside: the points of the segment inside -> pi in it form an
+// interval from inside, whose end bisection finds.
+void ChainPhysicalProjection::bisect(double* pi_ptr, const double* inside_ptr) {
+  const Eigen::Index m = K_.cols();
+  Eigen::Map<Eigen::VectorXd> pi(pi_ptr, m);
+  const Eigen::Map<const Eigen::VectorXd> inside(inside_ptr, m);
+  if (in_set(pi_ptr) || !in_set(inside_ptr)) return;
+  fallback_ = true;
+  double in = 0, out = 1;
+  for (int it = 0; it < kBisections; ++it) {
+    const double mid = 0.5 * (in + out);
+    trial_ = inside + mid * (pi - inside);
+    (in_set(trial_.data()) ? in : out) = mid;
+  }
+  pi = inside + in * (pi - inside);
 }
 
 PhysicalLift lift_to_physical(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi, const Eigen::VectorXd& theta,

@@ -30,16 +30,23 @@ namespace mrac {
 // min 1/2 l^T M l + b^T l over l >= 0 (M symmetric positive semidefinite, k x k, in the first
 // k rows and columns of preallocated storage) by Lawson and Hanson's active-set method
 // ("Solving Least Squares Problems", 1974, chapter 23): l >= 0, r = b + M l >= -tol, l_a r_a = 0.
+// M may be singular (cuts whose normals are dependent): a constraint dependent on the passive
+// set enters by a step along M's null space that frees one of them, and a round that does not
+// lower the objective ends the solve (degenerate cycling). warm: start from l (>= 0, the passive
+// set where l > 0), else from 0. Stops after `budget` factorizations; returns how many it used.
 struct BoundQp {
   Eigen::MatrixXd M, L;
-  Eigen::VectorXd b, l, s, rhs;
-  std::vector<char> passive;
+  Eigen::VectorXd b, l, s, rhs, g;
+  std::vector<char> passive, excluded;
   std::vector<int> index;
   void reserve(int capacity);
-  void solve(int k, double tol);
+  int solve(int k, double tol, bool warm = false, int budget = 1 << 30);
 
  private:
+  int factored_ = -1;  // the passive set's size in L; -1 when the set changed since
+  int used_ = 0;
   void solve_passive(int k);
+  bool admit(int k, int t);
 };
 
 class ChainPhysicalProjection {
@@ -64,11 +71,21 @@ class ChainPhysicalProjection {
   // projection of the original point onto all cuts so far (the multipliers' QP, BoundQp). Each
   // cut contains the set, so for every pi* in it (the true parameters, in particular) the
   // distance (pi - pi*)^T Gamma_pi^-1 (pi - pi*) never grows: the step of Moreau's catching-up
-  // scheme for the projected law (docs/theory.md). At most kCutRounds rounds; true when pi moved.
+  // scheme for the projected law (docs/theory.md). true when pi moved.
   // box false: the box is checked only once a body or an armature is cut (the continuous law's
   // rate keeps it, to the integrator's rounding); true: always (an Euler step can leave it).
-  bool project(double* pi, bool box = false);
+  // The work is bounded, for a real-time loop: at most kCutRounds (12) rounds and
+  // kFactorizations (96) factorizations of the multipliers' QP. When they run out before pi is
+  // in the set, and `inside` (11 n, a point of the set: the last sample's estimate) is given, pi
+  // becomes the point of the segment from inside to pi nearest pi that is in the set (bisection:
+  // in the set, not the nearest point; last_fallback() tells).
+  bool project(double* pi, bool box = false, const double* inside = nullptr);
+  // A smaller bound than the default's (for tests of the fallback): rounds in [1, 12],
+  // factorizations >= 1.
+  void set_budget(int rounds, int factorizations);
   int last_rounds() const { return rounds_; }  // the cutting-plane rounds of the last project()
+  int last_factorizations() const { return factorizations_; }  // the QP's, in the last project()
+  bool last_fallback() const { return fallback_; }  // the last project() ended by bisection
   // The floors: body i's lambda_min(J_i) >= body_floor(i) [kg m^2], armature j >= armature_floor(j)
   // [kg m^2]. A body whose nominal pseudo-inertia is not positive definite (a massless link) is
   // not constrained.
@@ -93,9 +110,14 @@ class ChainPhysicalProjection {
   Eigen::VectorXd cut_target_, cut_metric_, origin_;
   std::vector<int> cut_support_, cut_width_;
   std::vector<int> cut_box_;  // a box cut's 2 j + (1 for the upper bound), else -1
+  Eigen::VectorXd trial_;  // the bisection's point
   BoundQp cut_qp_;
-  int rounds_ = 0;
+  int rounds_ = 0, factorizations_ = 0;
+  int max_rounds_, max_factorizations_;
+  bool fallback_ = false;
   int add_cuts(const double* pi, int k, bool box);
+  bool in_set(const double* pi);
+  void bisect(double* pi, const double* inside);
 };
 
 // A physical pi with K pi = theta (every body's pseudo-inertia positive definite, every armature

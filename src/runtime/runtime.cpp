@@ -484,4 +484,6 @@ const double* MracRuntime::theta_hat() const noexcept {
   return theta_.data();
 }
 
+long MracRuntime::projection_fallbacks() const noexcept { return controller_->projection_fallbacks(); }
+
 }  // namespace mrac

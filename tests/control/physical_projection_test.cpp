@@ -111,6 +111,47 @@ TEST(BoundQp, AnIndefiniteMatrixGivesFiniteMultipliers) {
   }
 }
 
+// Cuts whose normals are dependent, as successive rounds make for one body (a 10-parameter block
+// spanned by its cuts, the same eigenvector cut twice): M is singular, and the optimum must still
+// satisfy KKT. The problems are duals of feasible projections (h = A^T y_f - slack), so bounded.
+// Before the null-space step the solver cycled (9 ms for one UR5 sample) or stopped with a cut
+// violated by 1e-4 of the reference.
+TEST(BoundQp, DependentCutsWithDifferentTargetsAreSolved) {
+  BoundQp qp;
+  qp.reserve(40);
+  qp.M.topLeftCorner(2, 2) << 1, 1, 1, 1;  // one plane twice; the second target the stricter
+  qp.b.head(2) << -1, -2;
+  qp.solve(2, 1e-12);
+  EXPECT_NEAR(qp.l[0], 0, 1e-12);
+  EXPECT_NEAR(qp.l[1], 2, 1e-12);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> z;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int dim = 2 + trial % 6, k = dim + 1 + trial % 25;  // more cuts than dimensions
+    Eigen::MatrixXd A(dim, k);
+    for (int i = 0; i < A.size(); ++i) A.data()[i] = z(rng);
+    if (trial % 2) A.col(k - 1) = A.col(0) + 1e-9 * A.col(1);  // nearly the same plane again
+    for (int a = 0; a < k; ++a) A.col(a).normalize();  // unit metric, as project() scales them
+    Eigen::VectorXd yf(dim), slack(k);
+    for (int i = 0; i < dim; ++i) yf[i] = z(rng);
+    for (int a = 0; a < k; ++a) slack[a] = trial % 3 == 0 ? 0.0 : std::abs(z(rng));
+    const Eigen::MatrixXd M = A.transpose() * A;
+    const Eigen::VectorXd b = -(A.transpose() * yf - slack);
+    qp.M.topLeftCorner(k, k) = M;
+    qp.b.head(k) = b;
+    qp.solve(k, 1e-12);
+    const Eigen::VectorXd l = qp.l.head(k), r = b + M * l;
+    const double scale = std::max(1.0, b.cwiseAbs().maxCoeff());
+    for (int a = 0; a < k; ++a) {
+      EXPECT_GE(l[a], 0) << "trial " << trial;
+      // The dependence test treats planes within 1e-4 rad as one: their targets may then be
+      // met to that angle times the multipliers, well inside 1e-6 here.
+      EXPECT_GE(r[a], -1e-6 * scale) << "trial " << trial << ", cut " << a;
+      EXPECT_LE(std::abs(l[a] * r[a]), 1e-6 * scale * scale) << "trial " << trial << ", cut " << a;
+    }
+  }
+}
+
 Design ur5_design(const std::function<void(Json&)>& edit = {}) {
   Json j = Json::parse(read_text(source_path("data/examples/arms/ur5_mrac.json")));
   j["robot"]["urdf"]["file"] = source_path("data/examples/arms/ur5_like.urdf");
@@ -236,6 +277,48 @@ TEST(ChainPhysicalProjection, ProjectsOntoTheNearestPhysicalPoint) {
   }
   EXPECT_GT(cut_bodies, 30);
   std::printf("cutting-plane rounds: at most %d over 30 points\n", most_rounds);
+}
+
+// Out of work (one round allowed), project() must still leave the estimate in the set: by
+// bisection towards a point of it, on the segment from that point to the round's result.
+TEST(ChainPhysicalProjection, RunningOutOfWorkKeepsThePointInTheSetByBisection) {
+  Ur5 arm;
+  const MracSpec& spec = arm.design.controller.mrac;
+  const Eigen::VectorXd gamma = spec.gamma.cwiseMax(0.1 * spec.gamma.maxCoeff());
+  ProjectionSpec wide = spec.projection;
+  wide.lower.setConstant(-1e6), wide.upper.setConstant(1e6);
+  ChainPhysicalProjection full(arm.K, arm.nominal, arm.nominal, gamma, wide, spec.projection.consistency_margin);
+  ChainPhysicalProjection brief = full;
+  brief.set_budget(1, 96);
+  const int n = static_cast<int>(arm.nominal.size() / 11);
+  int fallbacks = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    Eigen::VectorXd x = arm.nominal;
+    for (int b = 0; b < n; ++b)
+      if (full.body_constrained(b) && (b + trial) % 3 == 0) x.segment<10>(10 * b) *= 0.02 + 0.005 * trial;
+    const Eigen::VectorXd inside = 1.1 * arm.nominal;
+    ASSERT_TRUE(full.admissible(inside.data()));
+    Eigen::VectorXd P = x, Q = x;
+    ASSERT_TRUE(full.project(P.data(), false, inside.data()));
+    EXPECT_FALSE(full.last_fallback()) << "trial " << trial << ": the default bound sufficed";
+    ASSERT_TRUE(brief.project(Q.data(), false, inside.data()));
+    EXPECT_EQ(brief.last_rounds(), 1);
+    EXPECT_TRUE(brief.admissible(Q.data(), 1e-9)) << "trial " << trial;  // 1e-9: the box's trigger
+    if (!brief.last_fallback()) continue;
+    ++fallbacks;
+    // On the segment from inside: Q - inside is parallel to the round's direction, which the
+    // first round of the full projection shares (the same cuts and QP).
+    Eigen::VectorXd R = x;
+    ChainPhysicalProjection once = brief;
+    once.project(R.data());  // no inside point: the round's result itself
+    EXPECT_FALSE(once.admissible(R.data(), 0)) << "trial " << trial << ": one round fell short";
+    const Eigen::VectorXd d = R - inside, e = Q - inside;
+    const double t = e.dot(d) / d.squaredNorm();
+    EXPECT_GT(t, 0) << "trial " << trial;
+    EXPECT_LT(t, 1) << "trial " << trial;
+    EXPECT_LE((e - t * d).norm(), 1e-12 * d.norm()) << "trial " << trial;
+  }
+  EXPECT_GT(fallbacks, 5);
 }
 
 TEST(ChainPhysicalProjection, LiftsAScaledEstimateAndRefusesOneNoBodiesHave) {

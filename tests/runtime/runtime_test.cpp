@@ -13,7 +13,9 @@
 #include <sstream>
 
 #include "config/design.h"
+#include "control/physical_projection.h"
 #include "export/export_command.h"
+#include "robot/chain_model.h"
 #include "runtime/runtime.h"
 #include "sim/simulator.h"
 #include "test_util.h"
@@ -98,6 +100,48 @@ TEST(Runtime, GivesTheTorquesOfSimulateOnSerialChains) {
   ASSERT_TRUE(d.controller.mrac.projection.physically_consistent);
   expect_same_torques(d, "ur5_mrac.json", "zoh");
   expect_same_torques(sampled_chain(Json::parse(paper_run_on_chain(true, false, 10.0)), 10.0), "paper_on_chain", "zoh");
+}
+
+// The invariant the projection promises: after every sample the estimate is physical and within
+// the box's reach, here over the slow ramp of `bench --benchmark_filter=runtime_worst` on the
+// UR5-like arm, where the projection works hardest (up to 12 rounds). Checked by an independent
+// admissibility test of the state's pi_hat (its last 11 n values), with the floors of the
+// runtime's own model and pi_hat0; tolerance 1e-9 of each scale: the box's trigger, the largest
+// of project()'s. Before the QP took dependent cuts in, 5 of these 600 samples ended outside
+// (the QP cycled or stopped short) and one took 9 ms.
+TEST(Runtime, AChainsEstimateIsPhysicalAfterEverySampleOfASlowRamp) {
+  Json ur5 = Json::parse(read_text(source_path("data/examples/arms/ur5_mrac.json")));
+  ur5["robot"]["urdf"]["file"] = source_path("data/examples/arms/ur5_like.urdf");
+  Design d = parse_design(ur5.dump(), "ur5_mrac.json");
+  d.scenario.sampling_period = 1e-3;
+  d.scenario.discretization = Discretization::zoh;
+  const RuntimeParameters parameters = runtime_parameters(d);
+  ASSERT_TRUE(parameters.mrac.projection.physically_consistent);
+  MracRuntime runtime(parameters);
+  const std::unique_ptr<RobotModel> model = make_runtime_model(parameters);
+  const auto& chain = dynamic_cast<const ChainRobotModel&>(*model);
+  const int n = runtime.dof(), m = 11 * n;
+  std::vector<double> state(static_cast<std::size_t>(runtime.state_size()));
+  runtime.save_state(state.data());
+  const Eigen::VectorXd pi_hat0 = Eigen::Map<const Eigen::VectorXd>(state.data() + state.size() - m, m);
+  ChainPhysicalProjection check(chain.base().K, chain.chain().standard_parameters(), pi_hat0, parameters.mrac.gamma,
+                                parameters.mrac.projection, parameters.mrac.projection.consistency_margin);
+  ASSERT_TRUE(check.admissible(pi_hat0.data()));
+  std::vector<double> q(static_cast<std::size_t>(n)), r(static_cast<std::size_t>(n), 0.3), u(static_cast<std::size_t>(n));
+  int outside = 0, moved = 0;
+  for (int k = 0; k < 600; ++k) {
+    for (double& x : q) x = 0.3 * (1 - std::exp(-0.005 * k));
+    ASSERT_TRUE(runtime.step(q.data(), r.data(), u.data()));
+    runtime.save_state(state.data());
+    const double* pi = state.data() + state.size() - m;
+    if (!check.admissible(pi, 1e-9)) ++outside, ADD_FAILURE() << "sample " << k << ": the estimate left the set";
+    Eigen::VectorXd p = Eigen::Map<const Eigen::VectorXd>(pi, m);
+    moved += check.project(p.data(), true);  // a point of the set is left alone; else it moves
+  }
+  EXPECT_EQ(outside, 0);
+  EXPECT_EQ(moved, 0);
+  EXPECT_EQ(runtime.projection_fallbacks(), 0) << "the ramp fits in the work bound (test of the fallback: "
+                                                  "ChainPhysicalProjection.RunningOutOfWork...)";
 }
 
 void expect_round_trip(const Design& d, const std::string& name) {
