@@ -29,9 +29,9 @@ constexpr double kQpTolerance = 1e-10;
 // that matters.
 constexpr int kCutRounds = 12;
 constexpr double kCutSlack = 1e-6;
-// The bound on one project()'s QP work: factorizations of at most the cuts' count (test
-// ChainPhysicalProjection.KeepsEverySampleOfASlowRampInTheSetWithBoundedWork, where the most is
-// well below it).
+// The bound on one project()'s QP work: solves with the passive set, each refactoring from its
+// first change. The UR5 slow ramp of `bench --benchmark_filter=runtime_worst` stays within it
+// (no fallback: test Runtime.AChainsEstimateIsPhysicalAfterEverySampleOfASlowRamp).
 constexpr int kFactorizations = 96;
 // A body below its floor is cut along every eigenvector whose eigenvalue is within this fraction
 // of its scale above the floor, not only those below it: of two nearly equal eigenvalues the
@@ -133,15 +133,32 @@ void BoundQp::reserve(int capacity) {
   index.assign(static_cast<std::size_t>(capacity), 0);
 }
 
-// s on the passive set P (zero elsewhere) from M_PP s_P = -b_P, by Cholesky row by row. A row
-// dependent on the rows before it, with l = 0 (a cold start's), leaves P: admit() brings it back
-// if it must act.
-void BoundQp::solve_passive(int k) {
-  ++used_;
-  int m = 0;
-  for (int a = 0; a < k; ++a) {
-    s[a] = 0;
-    if (!passive[static_cast<std::size_t>(a)]) continue;
+// The passive set P is kept as index[0, np_) in the order of its Cholesky factor L of M_PP, whose
+// rows [0, valid_) are current: a constraint that enters is appended, one that leaves takes the
+// rows after it with it, so a solve refactors only from the first change (a factorization from
+// scratch each time was a third of a 7-joint sample).
+void BoundQp::remove(int a) {
+  passive[static_cast<std::size_t>(a)] = 0;
+  int j = 0;
+  while (j < np_ && index[static_cast<std::size_t>(j)] != a) ++j;
+  if (j == np_) return;
+  for (int i = j; i + 1 < np_; ++i) index[static_cast<std::size_t>(i)] = index[static_cast<std::size_t>(i + 1)];
+  --np_;
+  valid_ = std::min(valid_, j);
+}
+
+void BoundQp::append(int a) {
+  passive[static_cast<std::size_t>(a)] = 1;
+  index[static_cast<std::size_t>(np_++)] = a;
+}
+
+// Rows [valid_, np_) of L. A row dependent on the rows before it (pivot below kDependent of its
+// diagonal) with l = 0, as the cold start's rows, leaves P: admit() brings it back if it must act.
+// One admitted as independent but dependent here by rounding keeps a pivot of that size.
+void BoundQp::factor() {
+  int m = valid_;
+  for (int i = valid_; i < np_; ++i) {
+    const int a = index[static_cast<std::size_t>(i)];
     double pivot = M(a, a);
     for (int j = 0; j < m; ++j) {
       double v = M(a, index[static_cast<std::size_t>(j)]);
@@ -150,18 +167,26 @@ void BoundQp::solve_passive(int k) {
       pivot -= L(m, j) * L(m, j);
     }
     if (!(pivot > kDependent * M(a, a))) {
-      if (l[a] == 0) {  // as the cold start's rows: leaving costs nothing
+      if (l[a] == 0) {
         passive[static_cast<std::size_t>(a)] = 0;
         continue;
       }
-      pivot = kDependent * M(a, a);  // admitted independent, dependent in this order by rounding
+      pivot = kDependent * M(a, a);
     }
     L(m, m) = std::sqrt(pivot);
-    rhs[m] = -b[a];
     index[static_cast<std::size_t>(m++)] = a;
   }
-  factored_ = m;
-  for (int i = 0; i < m; ++i) {  // L y = rhs, then L^T s = y
+  np_ = valid_ = m;
+}
+
+// s on P (zero elsewhere) from M_PP s_P = -b_P.
+void BoundQp::solve_passive(int k) {
+  ++used_;
+  factor();
+  const int m = np_;
+  for (int a = 0; a < k; ++a) s[a] = 0;
+  for (int i = 0; i < m; ++i) {  // L y = -b_P, then L^T s = y
+    rhs[i] = -b[index[static_cast<std::size_t>(i)]];
     for (int c = 0; c < i; ++c) rhs[i] -= L(i, c) * rhs[c];
     rhs[i] /= L(i, i);
   }
@@ -176,22 +201,24 @@ void BoundQp::solve_passive(int k) {
 // n_i, from L), M_PP with t is singular, but the objective falls linearly along l_t = tau,
 // l_P -= tau alpha until the first l_i with alpha_i > 0 reaches 0: that one leaves. Without such
 // an i the cuts exclude each other, which only rounding can make: t stays out.
-bool BoundQp::admit(int k, int t) {
-  if (factored_ < 0) solve_passive(k);
-  const int m = factored_;
+bool BoundQp::admit(int t) {
+  factor();
+  const int m = np_;
   double pivot = M(t, t);
-  for (int i = 0; i < m; ++i) {  // y = L^-1 M_Pt
+  for (int i = 0; i < m; ++i) {  // y = L^-1 M_Pt: the new row of L if t is independent
     double v = M(t, index[static_cast<std::size_t>(i)]);
-    for (int c = 0; c < i; ++c) v -= rhs[c] * L(i, c);
-    rhs[i] = v / L(i, i);
-    pivot -= rhs[i] * rhs[i];
+    for (int c = 0; c < i; ++c) v -= L(m, c) * L(i, c);
+    L(m, i) = v / L(i, i);
+    pivot -= L(m, i) * L(m, i);
   }
-  factored_ = -1;
   if (pivot > kDependent * M(t, t)) {
-    passive[static_cast<std::size_t>(t)] = 1;
+    L(m, m) = std::sqrt(pivot);
+    append(t);
+    valid_ = np_;
     return true;
   }
   for (int i = m - 1; i >= 0; --i) {  // alpha = L^-T y
+    rhs[i] = L(m, i);
     for (int c = i + 1; c < m; ++c) rhs[i] -= L(c, i) * rhs[c];
     rhs[i] /= L(i, i);
   }
@@ -209,21 +236,24 @@ bool BoundQp::admit(int k, int t) {
     double& li = l[index[static_cast<std::size_t>(i)]];
     li = std::max(0.0, li - tau * rhs[i]);
   }
-  l[t] = tau, passive[static_cast<std::size_t>(t)] = 1;
-  l[leaving] = 0, passive[static_cast<std::size_t>(leaving)] = 0;
+  l[t] = tau;
+  l[leaving] = 0;
+  remove(leaving);
+  append(t);
   return true;
 }
 
 int BoundQp::solve(int k, double tol, bool warm, int budget) {
   // Cold, every initially violated constraint starts free (Lawson and Hanson add one at a time):
   // for the mostly orthogonal normals here that is the answer after one factorization.
+  np_ = valid_ = 0;
   for (int a = 0; a < k; ++a) {
     if (!warm) l[a] = 0;
-    passive[static_cast<std::size_t>(a)] = warm ? l[a] > 0 : b[a] < -tol;
     excluded[static_cast<std::size_t>(a)] = 0;
+    passive[static_cast<std::size_t>(a)] = 0;
+    if (warm ? l[a] > 0 : b[a] < -tol) append(a);
   }
   used_ = 0;
-  factored_ = -1;
   double objective = std::numeric_limits<double>::infinity();
   for (int outer = 0; outer < 3 * k + 3 && used_ < budget; ++outer) {
     if (outer > 0) {  // free the most violated constraint
@@ -238,7 +268,7 @@ int BoundQp::solve(int k, double tol, bool warm, int budget) {
         if (!passive[static_cast<std::size_t>(a)] && !excluded[static_cast<std::size_t>(a)] && -g[a] > most)
           most = -g[a], best = a;  // violated: n_a . out < t_a
       if (best < 0) break;
-      if (!admit(k, best)) continue;
+      if (!admit(best)) continue;
     }
     for (int inner = 0; inner < k + 1 && used_ < budget; ++inner) {
       solve_passive(k);
@@ -258,8 +288,7 @@ int BoundQp::solve(int k, double tol, bool warm, int budget) {
       for (int a = 0; a < k; ++a) l[a] += alpha * (s[a] - l[a]);
       if (blocking < 0) break;
       for (int a = 0; a < k; ++a)
-        if (passive[static_cast<std::size_t>(a)] && l[a] <= 0) passive[static_cast<std::size_t>(a)] = 0, l[a] = 0;
-      factored_ = -1;
+        if (passive[static_cast<std::size_t>(a)] && l[a] <= 0) l[a] = 0, remove(a);
     }
   }
   return used_;
@@ -333,37 +362,45 @@ bool ChainPhysicalProjection::admissible(const double* pi, double tol) {
 // its floor, an armature, then (with box, or once anything is cut) the box's reach (normal
 // -+k_j, Gamma_pi times it -+G's column j). Returns the new count (k when pi is in the set;
 // capped at the storage).
+// Writes slot k's cut from its normal's support (a body's 10 parameters, or one armature):
+// Gamma_pi times it, its metric and target; false (nothing written) for a normal no adapted
+// direction changes.
+bool ChainPhysicalProjection::push_cut(int k, int support, int width, double target) {
+  auto gn = cut_gnormal_.col(k);
+  if (width == 10) gn.noalias() = gamma_pi_.middleCols<10>(support) * cut_normal_.col(k).segment<10>(support);
+  else gn = gamma_pi_.col(support);
+  const double metric = cut_normal_.col(k).segment(support, width).dot(gn.segment(support, width));
+  if (!(metric > 0)) return false;
+  cut_target_[k] = target, cut_metric_[k] = metric, cut_support_[static_cast<std::size_t>(k)] = support;
+  cut_width_[static_cast<std::size_t>(k)] = width;
+  cut_box_[static_cast<std::size_t>(k)] = -1;
+  return true;
+}
+
+// Body c's cut v^T J_c v >= floor + slack (v a unit 4-vector) in slot k.
+bool ChainPhysicalProjection::push_body_cut(int k, int c, const Eigen::Vector4d& v) {
+  double g[10];
+  pseudo_inertia_form_gradient(v, g);
+  cut_normal_.col(k).setZero();
+  for (int i = 0; i < 10; ++i) cut_normal_(10 * c + i, k) = g[i];
+  return push_cut(k, 10 * c, 10, floor_[c] + kCutSlack * scale_[c]);
+}
+
 int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box) {
   const int capacity = static_cast<int>(cut_target_.size()), entry = k;
-  const auto push = [&](int support, int width, double target) {
-    auto gn = cut_gnormal_.col(k);
-    if (width == 10) gn.noalias() = gamma_pi_.middleCols<10>(support) * cut_normal_.col(k).segment<10>(support);
-    else gn = gamma_pi_.col(support);
-    const double metric = cut_normal_.col(k).segment(support, width).dot(gn.segment(support, width));
-    if (!(metric > 0)) return;  // not adapted in any direction that changes it
-    cut_target_[k] = target, cut_metric_[k] = metric, cut_support_[static_cast<std::size_t>(k)] = support;
-    cut_width_[static_cast<std::size_t>(k)] = width;
-    cut_box_[static_cast<std::size_t>(k)] = -1;
-    ++k;
-  };
-  double g[10];
   for (int c = 0; c < n_; ++c) {
     if (!(scale_[c] > 0) || clear_of(pi + 10 * c, floor_[c])) continue;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(pseudo_inertia(pi + 10 * c));
     const double near = floor_[c] + kNearFloor * scale_[c];
-    for (int e = 0; e < 4 && k < capacity && eig.eigenvalues()[e] < (e == 0 ? floor_[c] : near); ++e) {
-      pseudo_inertia_form_gradient(eig.eigenvectors().col(e), g);
-      cut_normal_.col(k).setZero();
-      for (int i = 0; i < 10; ++i) cut_normal_(10 * c + i, k) = g[i];
-      push(10 * c, 10, floor_[c] + kCutSlack * scale_[c]);
-    }
+    for (int e = 0; e < 4 && k < capacity && eig.eigenvalues()[e] < (e == 0 ? floor_[c] : near); ++e)
+      k += push_body_cut(k, c, eig.eigenvectors().col(e));
   }
   for (int j = 0; j < n_ && k < capacity; ++j) {
     const int c = n_ + j, at = 10 * n_ + j;
     if (!(scale_[c] > 0) || pi[at] >= floor_[c] - kTrigger * scale_[c]) continue;
     cut_normal_.col(k).setZero();
     cut_normal_(at, k) = 1.0;
-    push(at, 1, floor_[c] + kCutSlack * scale_[c]);
+    k += push_cut(k, at, 1, floor_[c] + kCutSlack * scale_[c]);
   }
   // The box only after a cut or with one: eq. (16) in the right-hand side keeps it, to the
   // integrator's rounding, which alone must not restart the integration at every step.
@@ -377,16 +414,23 @@ int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box) {
     // make the multipliers' matrix singular (and a real arm's run went to NaN so).
     const int code = 2 * static_cast<int>(j) + (up ? 1 : 0);
     if (std::find(cut_box_.begin(), cut_box_.begin() + k, code) != cut_box_.begin() + k) continue;
-    const double sign = up ? -1.0 : 1.0;  // inward
-    cut_normal_.col(k) = sign * K_.row(j).transpose();
-    cut_gnormal_.col(k) = sign * G_.col(j);
-    cut_target_[k] = up ? -(upper_[j] + delta_[j]) : lower_[j] - delta_[j];
-    cut_metric_[k] = gamma_[j];
-    cut_support_[static_cast<std::size_t>(k)] = -1;  // dense
-    cut_box_[static_cast<std::size_t>(k)] = code;
-    ++k;
+    push_box_cut(k++, code);
   }
   return k;
+}
+
+// The box's plane code = 2 j + (1 for the upper bound) in slot k: normal -+k_j (inward), Gamma_pi
+// times it -+G's column j.
+void ChainPhysicalProjection::push_box_cut(int k, int code) {
+  const int j = code / 2;
+  const bool up = code % 2 == 1;
+  const double sign = up ? -1.0 : 1.0;
+  cut_normal_.col(k) = sign * K_.row(j).transpose();
+  cut_gnormal_.col(k) = sign * G_.col(j);
+  cut_target_[k] = up ? -(upper_[j] + delta_[j]) : lower_[j] - delta_[j];
+  cut_metric_[k] = gamma_[j];
+  cut_support_[static_cast<std::size_t>(k)] = -1;  // dense
+  cut_box_[static_cast<std::size_t>(k)] = code;
 }
 
 bool ChainPhysicalProjection::project(double* pi_ptr, bool box, const double* inside) {

@@ -43,10 +43,13 @@ struct BoundQp {
   int solve(int k, double tol, bool warm = false, int budget = 1 << 30);
 
  private:
-  int factored_ = -1;  // the passive set's size in L; -1 when the set changed since
+  int np_ = 0, valid_ = 0;  // the passive set index[0, np_), in L's order; L's current rows
   int used_ = 0;
+  void remove(int a);
+  void append(int a);
+  void factor();
   void solve_passive(int k);
-  bool admit(int k, int t);
+  bool admit(int t);
 };
 
 class ChainPhysicalProjection {
@@ -75,7 +78,7 @@ class ChainPhysicalProjection {
   // box false: the box is checked only once a body or an armature is cut (the continuous law's
   // rate keeps it, to the integrator's rounding); true: always (an Euler step can leave it).
   // The work is bounded, for a real-time loop: at most kCutRounds (12) rounds and
-  // kFactorizations (96) factorizations of the multipliers' QP. When they run out before pi is
+  // kFactorizations (96) passive-set solves of the multipliers' QP. When they run out before pi is
   // in the set, and `inside` (11 n, a point of the set: the last sample's estimate) is given, pi
   // becomes the point of the segment from inside to pi nearest pi that is in the set (bisection:
   // in the set, not the nearest point; last_fallback() tells).
@@ -116,6 +119,9 @@ class ChainPhysicalProjection {
   int max_rounds_, max_factorizations_;
   bool fallback_ = false;
   int add_cuts(const double* pi, int k, bool box);
+  bool push_cut(int k, int support, int width, double target);
+  bool push_body_cut(int k, int c, const Eigen::Vector4d& v);
+  void push_box_cut(int k, int code);
   bool in_set(const double* pi);
   void bisect(double* pi, const double* inside);
 };

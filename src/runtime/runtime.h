@@ -88,7 +88,7 @@ class MracRuntime {
   // member; it writes an internal buffer: not to be called from another thread during step().
   const double* theta_hat() const noexcept;
   // A chain's physically consistent estimate: the samples since construction whose projection
-  // ran out of its work bound (12 cutting-plane rounds, 96 factorizations) and kept the estimate
+  // ran out of its work bound (12 cutting-plane rounds, 96 QP solves) and kept the estimate
   // physical by bisection towards the last one, not at the nearest physical point; 0 otherwise.
   long projection_fallbacks() const noexcept;
 
