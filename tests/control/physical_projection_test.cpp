@@ -229,13 +229,19 @@ TEST(ChainPhysicalProjection, ABoxAloneActsAsEquationSixteen) {
 // x: the nominal with one to three bodies shrunk below their floors (J scaled by 0.02-0.09,
 // floors at 0.1) and the rest perturbed; y: the nominal with every body and armature scaled by
 // 0.5-1.5 (physical, far above the floors).
-TEST(ChainPhysicalProjection, ProjectsOntoTheNearestPhysicalPoint) {
-  Ur5 arm;
+// The UR5's projection with every gamma_j positive (so Gamma_pi^-1 exists) and the box wide
+// enough that the bodies alone act.
+ChainPhysicalProjection bodies_only_projection(const Ur5& arm) {
   const MracSpec& spec = arm.design.controller.mrac;
   const Eigen::VectorXd gamma = spec.gamma.cwiseMax(0.1 * spec.gamma.maxCoeff());
   ProjectionSpec wide = spec.projection;
   wide.lower.setConstant(-1e6), wide.upper.setConstant(1e6);
-  ChainPhysicalProjection proj(arm.K, arm.nominal, arm.nominal, gamma, wide, spec.projection.consistency_margin);
+  return ChainPhysicalProjection(arm.K, arm.nominal, arm.nominal, gamma, wide, spec.projection.consistency_margin);
+}
+
+TEST(ChainPhysicalProjection, ProjectsOntoTheNearestPhysicalPoint) {
+  Ur5 arm;
+  ChainPhysicalProjection proj = bodies_only_projection(arm);
   const Eigen::LLT<Eigen::MatrixXd> metric(proj.gain());
   ASSERT_EQ(metric.info(), Eigen::Success);
   const auto inner = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return a.dot(metric.solve(b)); };
@@ -283,11 +289,7 @@ TEST(ChainPhysicalProjection, ProjectsOntoTheNearestPhysicalPoint) {
 // bisection towards a point of it, on the segment from that point to the round's result.
 TEST(ChainPhysicalProjection, RunningOutOfWorkKeepsThePointInTheSetByBisection) {
   Ur5 arm;
-  const MracSpec& spec = arm.design.controller.mrac;
-  const Eigen::VectorXd gamma = spec.gamma.cwiseMax(0.1 * spec.gamma.maxCoeff());
-  ProjectionSpec wide = spec.projection;
-  wide.lower.setConstant(-1e6), wide.upper.setConstant(1e6);
-  ChainPhysicalProjection full(arm.K, arm.nominal, arm.nominal, gamma, wide, spec.projection.consistency_margin);
+  ChainPhysicalProjection full = bodies_only_projection(arm);
   ChainPhysicalProjection brief = full;
   brief.set_budget(1, 96);
   const int n = static_cast<int>(arm.nominal.size() / 11);
