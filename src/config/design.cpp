@@ -976,7 +976,7 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
   if (auto noise = r.find("position_noise")) {
     ObjectReader nr(*noise);
     s.noise_std = per_joint(nr, "std", n, 0.0);
-    s.seed = static_cast<unsigned long long>(nr.at("seed").integer());
+    s.seed = nr.at("seed").seed();
     nr.finish();
     require(s.sampling_period > 0 || s.noise_std.isZero(), noise->path(),
             "needs scenario.sampling_period: noise is drawn once per controller sample");
@@ -1017,7 +1017,7 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
     ObjectReader lr(*ln);
     s.log_noise_q = non_negative(lr.at("q_std"));
     s.log_noise_u = non_negative(lr.at("u_std"));
-    s.log_noise_seed = static_cast<unsigned long long>(lr.at("seed").integer());
+    s.log_noise_seed = lr.at("seed").seed();
     lr.finish();
   }
   r.finish();

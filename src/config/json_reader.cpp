@@ -159,9 +159,18 @@ double Node::number() const {
 
 int Node::integer() const {
   const double x = number();
-  require(x == std::floor(x) && std::abs(x) < 1e9, path_,
-          "must be a whole number (got " + format_number(x) + ")");
+  require(x == std::floor(x), path_, "must be a whole number (got " + format_number(x) + ")");
+  require(std::abs(x) < 1e9, path_, "must be a whole number below 1e9 in magnitude (got " + format_number(x) + ")");
   return static_cast<int>(x);
+}
+
+// A negative seed would wrap to a huge unsigned one; [0, 1e9) is also what every reader of an
+// effective design stores exactly.
+unsigned long long Node::seed() const {
+  const double x = number();
+  require(x == std::floor(x) && x >= 0 && x < 1e9, path_,
+          "must be a whole number in [0, 1e9) (got " + format_number(x) + ")");
+  return static_cast<unsigned long long>(x);
 }
 
 bool Node::boolean() const {

@@ -31,7 +31,8 @@ class Node {
   std::string type_name() const;
 
   double number() const;                       // a finite JSON number
-  int integer() const;                         // a whole number
+  int integer() const;                         // a whole number, |x| < 1e9
+  unsigned long long seed() const;             // a random generator's seed: whole, in [0, 1e9)
   bool boolean() const;
   std::string string() const;
   std::vector<Node> elements() const;          // an array (any length)

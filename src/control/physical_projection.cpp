@@ -268,7 +268,10 @@ int BoundQp::solve(int k, double tol, bool warm, int budget) {
         if (!passive[static_cast<std::size_t>(a)] && !excluded[static_cast<std::size_t>(a)] && -g[a] > most)
           most = -g[a], best = a;  // violated: n_a . out < t_a
       if (best < 0) break;
-      if (!admit(best)) continue;
+      if (!admit(best)) {  // l unchanged: the next pass must not read that as a stall
+        objective = std::numeric_limits<double>::infinity();
+        continue;
+      }
     }
     for (int inner = 0; inner < k + 1 && used_ < budget; ++inner) {
       solve_passive(k);
@@ -479,14 +482,15 @@ bool ChainPhysicalProjection::project(double* pi_ptr, bool box, const double* in
     pi = origin_;
     for (int a = 0; a < k; ++a)
       if (cut_qp_.l[a] > 0) pi += (cut_qp_.l[a] * reference / std::sqrt(cut_metric_[a])) * cut_gnormal_.col(a);
-    if (!std::isfinite(pi.sum())) {  // never expected: the estimate is kept rather than lost
-      pi = origin_;
-      return false;
+    if (!std::isfinite(pi.sum())) {  // never expected: the last estimate in the set is kept
+      if (inside) pi = Eigen::Map<const Eigen::VectorXd>(inside, m), fallback_ = true;
+      else pi = origin_;
+      return inside != nullptr;
     }
     first = k;
     k = add_cuts(pi_ptr, k, true);
-    if (k == first) {  // in the set, or out of storage
-      done = k < static_cast<int>(cut_target_.size()) || in_set(pi_ptr);
+    if (k == first) {  // in the set; or out of storage, or a cut already listed is still missed
+      done = in_set(pi_ptr);
       break;
     }
   }
@@ -522,13 +526,15 @@ void ChainPhysicalProjection::bisect(double* pi_ptr, const double* inside_ptr) {
   const Eigen::Map<const Eigen::VectorXd> inside(inside_ptr, m);
   if (in_set(pi_ptr) || !in_set(inside_ptr)) return;
   fallback_ = true;
+  origin_ = pi;  // the segment's far end (origin_ is free once the rounds are over)
+  pi = inside;
   double in = 0, out = 1;
   for (int it = 0; it < kBisections; ++it) {
     const double mid = 0.5 * (in + out);
-    trial_ = inside + mid * (pi - inside);
-    (in_set(trial_.data()) ? in : out) = mid;
+    trial_ = inside + mid * (origin_ - inside);
+    if (in_set(trial_.data())) in = mid, pi = trial_;  // the very point that passed
+    else out = mid;
   }
-  pi = inside + in * (pi - inside);
 }
 
 PhysicalLift lift_to_physical(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi, const Eigen::VectorXd& theta,

@@ -153,7 +153,7 @@ TuneSpec parse_tune_spec(const std::string& tune_json, const std::string& source
         require(st->algorithm.empty() || algorithm_supports_constraints(st->algorithm), r.child_path("constraints"),
                 "need algorithms that support inequality constraints (GN_ISRES, LN_COBYLA); got \"" + st->algorithm + "\"");
     }
-    spec.seed = static_cast<unsigned>(r.has("seed") ? r.at("seed").integer() : 1);
+    spec.seed = static_cast<unsigned>(r.has("seed") ? r.at("seed").seed() : 1);
     spec.threads = r.has("threads") ? r.at("threads").integer() : 0;
     require(spec.threads >= 0, r.child_path("threads"), "must be >= 0 (0: all cores)");
     r.finish();
