@@ -702,10 +702,12 @@ SignalSpec read_signal(const Node& node, const std::string& directory) {
     s.kind = SignalKind::step;
     s.amplitude = r.number("amplitude", 1.0);
     s.time = r.number("time", 0.0);
+    require(s.time >= 0, r.child_path("time"), "must be >= 0 s: the run starts at t = 0");
   } else if (s.type == "steps") {
     s.kind = SignalKind::steps;
     s.times = std_vector(r.at("times").vector());
     s.values = std_vector(r.at("values").vector(static_cast<int>(s.times.size())));
+    require(s.times.empty() || s.times[0] >= 0, r.child_path("times"), "must be >= 0 s: the run starts at t = 0");
     for (std::size_t i = 1; i < s.times.size(); ++i)
       require(s.times[i] > s.times[i - 1], r.child_path("times"), "must be strictly increasing");
   } else if (s.type == "sine" || s.type == "square") {
