@@ -1,6 +1,7 @@
 #include "tune/tune_spec.h"
 
 #include <algorithm>
+#include <set>
 
 #include "common/error.h"
 #include "config/json_reader.h"
@@ -37,7 +38,10 @@ TuneVariable read_variable(const Node& node) {
   return v;
 }
 
-std::vector<TuneScenario> read_scenarios(ObjectReader& r, const std::string& key, bool required) {
+// names: the scenarios' names so far (tuning and held-out share report.json and the logs' names,
+// so a name must be unique across both).
+std::vector<TuneScenario> read_scenarios(ObjectReader& r, const std::string& key, bool required,
+                                         std::set<std::string>& names) {
   std::vector<TuneScenario> out;
   auto node = r.find(key);
   if (!node) {
@@ -47,7 +51,9 @@ std::vector<TuneScenario> read_scenarios(ObjectReader& r, const std::string& key
   for (const Node& item : node->elements()) {
     ObjectReader s(item);
     TuneScenario sc;
-    sc.name = s.string("name", "scenario " + std::to_string(out.size() + 1));
+    sc.name = s.string("name", (key == "held_out" ? "held-out scenario " : "scenario ") + std::to_string(out.size() + 1));
+    require(names.insert(sc.name).second, s.child_path("name"),
+            "\"" + sc.name + "\" names another scenario already: each needs its own name (report.json lists them by it)");
     sc.weight = s.number("weight", 1.0);
     require(sc.weight >= 0, s.child_path("weight"), "must be >= 0");
     if (auto p = s.find("patch")) {
@@ -132,8 +138,9 @@ TuneSpec parse_tune_spec(const std::string& tune_json, const std::string& source
       }
       cr.finish();
     }
-    spec.scenarios = read_scenarios(r, "scenarios", true);
-    spec.held_out = read_scenarios(r, "held_out", false);
+    std::set<std::string> names;
+    spec.scenarios = read_scenarios(r, "scenarios", true, names);
+    spec.held_out = read_scenarios(r, "held_out", false, names);
     spec.global = read_stage(r, "global", global_algorithms(), "GN_DIRECT_L");
     spec.local = read_stage(r, "local", local_algorithms(), "LN_BOBYQA");
     require(!spec.global.algorithm.empty() || !spec.local.algorithm.empty(), r.path(),

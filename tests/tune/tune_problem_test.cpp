@@ -196,6 +196,14 @@ TEST(TuneProblem, RefusesBadTuneSections) {
   d = short_paper_design();
   d["tune"]["variables"] = Json::array({{{"path", "controller.lambda"}, {"lower", -5}, {"upper", 20}}});
   expect_refusal(d, "at its bound -5 the design is invalid");
+  // Two scenarios of one name: report.json lists them by it, so one would hide the other.
+  d = short_paper_design();
+  d["tune"]["scenarios"] = Json::array({{{"name", "step"}}, {{"name", "step"}, {"patch", {{"duration", 1}}}}});
+  expect_refusal(d, "tune.scenarios[1].name: \"step\" names another scenario already");
+  d = short_paper_design();
+  d["tune"]["scenarios"] = Json::array({{{"name", "step"}}});
+  d["tune"]["held_out"] = Json::array({{{"name", "step"}, {"patch", {{"duration", 1}}}}});
+  expect_refusal(d, "tune.held_out[0].name: \"step\" names another scenario already");
   d = short_paper_design();
   d["tune"]["scenarios"] = Json::array({{{"name", "x"}, {"patch", {{"duraton", 3}}}}});
   expect_refusal(d, "tune scenario \"x\": its patched scenario is invalid");
