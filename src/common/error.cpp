@@ -1,5 +1,6 @@
 #include "common/error.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <iostream>
@@ -21,7 +22,16 @@ std::mutex g_warning_mutex;
 std::set<std::string> g_warned;  // texts already printed by the default sink
 }  // namespace
 
+namespace {
+thread_local WarningRecorder* t_recorder = nullptr;
+}  // namespace
+
+WarningRecorder::WarningRecorder() : outer_(t_recorder) { t_recorder = this; }
+WarningRecorder::~WarningRecorder() { t_recorder = outer_; }
+
 void warn(const std::string& text) {
+  for (WarningRecorder* r = t_recorder; r; r = r->outer_)
+    if (std::find(r->texts_.begin(), r->texts_.end(), text) == r->texts_.end()) r->texts_.push_back(text);
   if (g_warning_sink) {
     g_warning_sink(text);
     return;

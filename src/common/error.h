@@ -8,6 +8,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace mrac {
 
@@ -31,6 +32,23 @@ class InputError : public std::runtime_error {
 void warn(const std::string& text);
 using WarningSink = void (*)(const std::string& text);
 void set_warning_sink(WarningSink sink);
+
+// Keeps, besides their printing, the warnings issued on this thread while it lives, each text
+// once, in order (nested recorders each keep them): so that an output can list the warnings of
+// what made it (metrics.json's "warnings"), which a log of stderr would otherwise hold alone.
+class WarningRecorder {
+ public:
+  WarningRecorder();
+  ~WarningRecorder();
+  WarningRecorder(const WarningRecorder&) = delete;
+  WarningRecorder& operator=(const WarningRecorder&) = delete;
+  const std::vector<std::string>& texts() const { return texts_; }
+
+ private:
+  friend void warn(const std::string& text);
+  std::vector<std::string> texts_;
+  WarningRecorder* outer_;
+};
 
 // Formats a double for messages: shortest round-trip representation ("0.1", "1e-06", "nan").
 std::string format_number(double value);

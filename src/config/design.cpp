@@ -1037,6 +1037,7 @@ Design parse_design_document(const nlohmann::json& document, const std::string& 
   Design d;
   d.source = source;
   d.directory = directory;
+  const WarningRecorder recorder;
   try {
     ObjectReader top(Node(document, "", &effective));
     d.robot = read_robot(top.at("robot"), directory);
@@ -1073,6 +1074,7 @@ Design parse_design_document(const nlohmann::json& document, const std::string& 
     throw InputError(source + ": " + e.where(), e.rule());
   }
   d.effective_json = effective.dump(2);
+  d.warnings = recorder.texts();
   return d;
 }
 

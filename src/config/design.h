@@ -151,6 +151,7 @@ struct Design {
   bool has_scenario = false;
   ScenarioSpec scenario;
   std::string effective_json;           // the input with every default made explicit
+  std::vector<std::string> warnings;    // those its reading issued (also printed), in order
   std::string tune_json, identify_json, excite_json; // raw sections, read strictly by their stages
 };
 

@@ -41,7 +41,7 @@ struct SimulationResult {
   double end_time = 0;             // [s] time reached
   long rhs_evaluations = 0;
   std::size_t output_rows = 0;
-  std::vector<std::string> warnings;  // from simulate_into: torque demand beyond a limit, saturation
+  std::vector<std::string> warnings;  // from simulate_into: the design's, then the run's (torque demand beyond a limit, saturation)
 };
 
 // Receives one log row at each output time; columns as log_columns().

@@ -282,6 +282,32 @@ TEST(SimulationPlots, WithoutGnuplotNoScripts) {
 
 // --- metrics.json ---
 
+// metrics.json lists the design's warnings (here a reference level of 7 rad: degrees?) before
+// the run's (the torque demand beyond the limits), each once: before, only the run's were there,
+// and a pipeline reading metrics.json never saw a design's warning.
+TEST(SimulationMetrics, ListTheDesignsWarningsBeforeTheRuns) {
+  const std::string dir = temp_dir("sim_metrics_warnings");
+  Json j = Json::parse(read_text(source_path("data/examples/saturation/arm_4kg_step.json")));
+  j["scenario"]["duration"] = 0.5;
+  j["scenario"].erase("payload");
+  j["scenario"]["reference"] = {{"type", "steps"}, {"times", {0.0, 0.2}}, {"values", {0.1, 7.0}}};
+  ::testing::internal::CaptureStderr();
+  const Design d = parse_design(j.dump(), "arm_4kg_step.json", source_path("data/examples/saturation"));
+  ASSERT_EQ(d.warnings.size(), 1u);
+  EXPECT_NE(d.warnings[0].find("degrees?"), std::string::npos) << d.warnings[0];
+  const std::string saved = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", (dir + "/no-such-bin").c_str(), 1);  // the plots are not what is tested
+  simulate_into(d, dir);
+  ::setenv("PATH", saved.c_str(), 1);
+  ::testing::internal::GetCapturedStderr();
+  const auto w = Json::parse(read_text(dir + "/metrics.json"))["warnings"].get<std::vector<std::string>>();
+  ASSERT_GE(w.size(), 2u);
+  EXPECT_EQ(w[0], d.warnings[0]);
+  EXPECT_NE(w[1].find("the specification cannot be met"), std::string::npos) << w[1];
+  for (std::size_t a = 0; a < w.size(); ++a)
+    for (std::size_t b = a + 1; b < w.size(); ++b) EXPECT_NE(w[a], w[b]) << "listed twice: " << w[a];
+}
+
 TEST(SimulationMetrics, PayloadRunReportsTheTrueThetaBeforeAndAfter) {
   const std::string dir = temp_dir("sim_metrics_payload");
   const Design d = saturation_design();
