@@ -166,11 +166,7 @@ ExciteSpec read_spec(const Node& node, const Design& design) {
     ObjectReader opt(*o);
     s.global = read_stage(opt, "global", global_algorithms(), "GN_CRS2_LM", kGlobalEvaluations);
     s.local = read_stage(opt, "local", local_algorithms(), "LN_SBPLX", kLocalEvaluations);
-    if (auto seed = opt.find("seed")) {
-      const int v = seed->integer();
-      require(v >= 0, seed->path(), "must be >= 0");
-      s.seed = static_cast<unsigned>(v);
-    }
+    if (auto seed = opt.find("seed")) s.seed = static_cast<unsigned>(seed->seed());
     if (auto p = opt.find("smoothing")) {
       s.smoothing = p->number();
       require(s.smoothing == 0 || (s.smoothing >= 1 && s.smoothing <= 64), p->path(),

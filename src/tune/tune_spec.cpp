@@ -51,9 +51,11 @@ std::vector<TuneScenario> read_scenarios(ObjectReader& r, const std::string& key
   for (const Node& item : node->elements()) {
     ObjectReader s(item);
     TuneScenario sc;
+    const bool named = s.has("name");
     sc.name = s.string("name", (key == "held_out" ? "held-out scenario " : "scenario ") + std::to_string(out.size() + 1));
-    require(names.insert(sc.name).second, s.child_path("name"),
-            "\"" + sc.name + "\" names another scenario already: each needs its own name (report.json lists them by it)");
+    require(names.insert(sc.name).second, named ? s.child_path("name") : item.path(),
+            named ? "\"" + sc.name + "\" names another scenario already: each needs its own name (report.json lists them by it)"
+                  : "its default name \"" + sc.name + "\" is another scenario's: give it a \"name\" of its own");
     sc.weight = s.number("weight", 1.0);
     require(sc.weight >= 0, s.child_path("weight"), "must be >= 0");
     if (auto p = s.find("patch")) {

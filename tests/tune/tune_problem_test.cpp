@@ -204,6 +204,9 @@ TEST(TuneProblem, RefusesBadTuneSections) {
   d["tune"]["scenarios"] = Json::array({{{"name", "step"}}});
   d["tune"]["held_out"] = Json::array({{{"name", "step"}, {"patch", {{"duration", 1}}}}});
   expect_refusal(d, "tune.held_out[0].name: \"step\" names another scenario already");
+  d = short_paper_design();  // an unnamed scenario whose default name is taken: its own path
+  d["tune"]["scenarios"] = Json::array({{{"name", "scenario 2"}}, {{"patch", {{"duration", 1}}}}});
+  expect_refusal(d, "tune.scenarios[1]: its default name \"scenario 2\" is another scenario's");
   d = short_paper_design();
   d["tune"]["scenarios"] = Json::array({{{"name", "x"}, {"patch", {{"duraton", 3}}}}});
   expect_refusal(d, "tune scenario \"x\": its patched scenario is invalid");
