@@ -87,7 +87,6 @@ class ChainPhysicalProjection {
   // factorizations >= 1.
   void set_budget(int rounds, int factorizations);
   int last_rounds() const { return rounds_; }  // the cutting-plane rounds of the last project()
-  int last_factorizations() const { return factorizations_; }  // the QP's, in the last project()
   bool last_fallback() const { return fallback_; }  // the last project() ended by bisection
   // The floors: body i's lambda_min(J_i) >= body_floor(i) [kg m^2], armature j >= armature_floor(j)
   // [kg m^2]. A body whose nominal pseudo-inertia is not positive definite (a massless link) is

@@ -334,7 +334,6 @@ void write_plots(const Design& d, const SimulationResult& r, const TorqueDemand&
 }  // namespace
 
 SimulationResult simulate_into(const Design& design, const std::filesystem::path& dir) {
-  const WarningRecorder recorder;  // the run's own, beside the design's
   const auto columns = log_columns(design);
   const TorqueDemand demand = torque_demand(design);
   std::vector<std::string> warnings = demand_warnings(design, demand);
@@ -354,13 +353,10 @@ SimulationResult simulate_into(const Design& design, const std::filesystem::path
                                          : ""));
       warn(warnings.back());
     }
-  // The design's warnings first, then the run's, each once.
-  std::vector<std::string> all = design.warnings;
-  const std::vector<std::string>* const lists[] = {&recorder.texts(), &warnings};
-  for (const std::vector<std::string>* list : lists)
-    for (const std::string& w : *list)
-      if (std::find(all.begin(), all.end(), w) == all.end()) all.push_back(w);
-  result.warnings = all;
+  // The design's warnings first, then the run's (the only warn() calls of a run are here), each once.
+  result.warnings = design.warnings;
+  for (const std::string& w : warnings)
+    if (std::find(result.warnings.begin(), result.warnings.end(), w) == result.warnings.end()) result.warnings.push_back(w);
   nlohmann::json metrics = metrics_json(design, result);
   metrics["torque_demand"] = {{"max_abs", vec(demand.max_abs)}, {"hold", vec(demand.hold)}, {"max_time", vec(demand.max_time)},
                               {"note", "nominal model (robot.theta, payload, friction) along q_d, before the run [N m, s]"}};
