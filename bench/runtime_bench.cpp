@@ -12,6 +12,7 @@
 #include "config/design.h"
 #include "export/export_command.h"
 #include "runtime/runtime.h"
+#include "sim/simulator.h"
 
 namespace {
 
@@ -41,6 +42,34 @@ void runtime_step_saturated_applied(benchmark::State& state) {
 // library chooses would depend on the machine's speed.
 void runtime_step_chain_7joint(benchmark::State& state) { step(state, "examples/arms/iiwa7_mrac.json"); }
 void runtime_step_chain_6joint(benchmark::State& state) { step(state, "examples/arms/ur5_mrac.json"); }
+
+// In the design's own closed loop, as on the robot: the measurements of its 10 s scenario
+// simulated at 1 kHz (ZOH; `mrac simulate` in sampled mode) fed to the runtime, one step per
+// iteration over the whole run. In the open-loop steps above nothing converges and the estimate
+// is pushed against its bounds harder at every sample.
+void closed_loop_step(benchmark::State& state, const char* file) {
+  mrac::Design d = mrac::load_design(std::string(MRAC_SOURCE_DIR) + "/data/" + file);
+  d.scenario.sampling_period = 1e-3;
+  d.scenario.output_interval = 1e-3;
+  d.scenario.discretization = mrac::Discretization::zoh;
+  std::vector<std::vector<double>> rows;
+  if (mrac::simulate(d, [&](const std::vector<double>& row) { rows.push_back(row); }).diverged || rows.size() < 2) {
+    state.SkipWithError("the scenario diverged");
+    return;
+  }
+  mrac::MracRuntime runtime(mrac::runtime_parameters(d));
+  const auto n = static_cast<std::size_t>(runtime.dof());
+  std::vector<double> u(n);
+  std::size_t k = 0;
+  for (auto _ : state) {  // row k: t, r, q, ...; the run's last row has no step after it
+    runtime.step(&rows[k][1 + n], &rows[k][1], u.data());
+    benchmark::DoNotOptimize(u[0]);
+    if (++k + 1 == rows.size()) k = 0, runtime.reset();
+  }
+}
+void runtime_step_chain_7joint_closed_loop(benchmark::State& state) {
+  closed_loop_step(state, "examples/arms/iiwa7_mrac.json");
+}
 
 // The worst step, not the mean: 600 samples of a slow ramp of every joint, q = 0.3 (1 - e^{-k/200})
 // rad with r = 0.3, each step timed in the thread's CPU time. With a chain's physically consistent
@@ -80,5 +109,6 @@ BENCHMARK(runtime_step_paper_mrac)->Unit(benchmark::kNanosecond);
 BENCHMARK(runtime_step_saturated_applied)->Unit(benchmark::kNanosecond);
 BENCHMARK(runtime_step_chain_6joint)->Unit(benchmark::kMicrosecond)->Iterations(5000);
 BENCHMARK(runtime_step_chain_7joint)->Unit(benchmark::kMicrosecond)->Iterations(5000);
+BENCHMARK(runtime_step_chain_7joint_closed_loop)->Unit(benchmark::kMicrosecond)->Iterations(10000);
 BENCHMARK(runtime_worst_step_paper_mrac)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(runtime_worst_step_chain_6joint)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -26,7 +26,9 @@ constexpr double kQpTolerance = 1e-10;
 // causes: after an integration step one or two rounds suffice; bodies shrunk to 2-9 % of their
 // size take up to 7 (test ChainPhysicalProjection.ProjectsOntoTheNearestPhysicalPoint prints it). The
 // target, a millionth of the scale above the floor, moves the floor (0.1 of the scale) by nothing
-// that matters.
+// that matters; a box's cut is as far inside its reach, a millionth of delta: on the plane
+// itself, the multipliers' tolerance (relative to the largest violation) could leave it unmet by
+// more than the box's trigger.
 constexpr int kCutRounds = 12;
 constexpr double kCutSlack = 1e-6;
 // The bound on one project()'s QP work: solves with the passive set, each refactoring from its
@@ -244,14 +246,21 @@ bool BoundQp::admit(int t) {
 }
 
 int BoundQp::solve(int k, double tol, bool warm, int budget) {
-  // Cold, every initially violated constraint starts free (Lawson and Hanson add one at a time):
-  // for the mostly orthogonal normals here that is the answer after one factorization.
+  // Every constraint violated at the start starts free with the multipliers already positive
+  // (Lawson and Hanson add one at a time): for the mostly orthogonal normals here that is the
+  // answer after one factorization. Those at 0 whose solve is negative leave at the first step.
   np_ = valid_ = 0;
   for (int a = 0; a < k; ++a) {
     if (!warm) l[a] = 0;
     excluded[static_cast<std::size_t>(a)] = 0;
     passive[static_cast<std::size_t>(a)] = 0;
     if (warm ? l[a] > 0 : b[a] < -tol) append(a);
+  }
+  if (warm) {  // a round's new cuts (at 0), violated at the last round's multipliers
+    g.head(k).noalias() = M.topLeftCorner(k, k) * l.head(k);
+    g.head(k) += b.head(k);
+    for (int a = 0; a < k; ++a)
+      if (!passive[static_cast<std::size_t>(a)] && g[a] < -tol) append(a);
   }
   used_ = 0;
   double objective = std::numeric_limits<double>::infinity();
@@ -290,8 +299,12 @@ int BoundQp::solve(int k, double tol, bool warm, int budget) {
         }
       for (int a = 0; a < k; ++a) l[a] += alpha * (s[a] - l[a]);
       if (blocking < 0) break;
+      // Out go the multipliers the step brought to 0 (the blocking one exactly: rounding must not
+      // keep it), not those at 0 that the solve raises: a step of 0 from a start at 0 is no block
+      // for them (dropping them too cost a passive-set solve each to take them back).
+      l[blocking] = 0;
       for (int a = 0; a < k; ++a)
-        if (passive[static_cast<std::size_t>(a)] && l[a] <= 0) l[a] = 0, remove(a);
+        if (passive[static_cast<std::size_t>(a)] && l[a] <= 0 && s[a] <= 0) l[a] = 0, remove(a);
     }
   }
   return used_;
@@ -430,7 +443,8 @@ void ChainPhysicalProjection::push_box_cut(int k, int code) {
   const double sign = up ? -1.0 : 1.0;
   cut_normal_.col(k) = sign * K_.row(j).transpose();
   cut_gnormal_.col(k) = sign * G_.col(j);
-  cut_target_[k] = up ? -(upper_[j] + delta_[j]) : lower_[j] - delta_[j];
+  const double reach = delta_[j] * (1 - kCutSlack);  // inside by the cuts' slack, not on the plane
+  cut_target_[k] = up ? -(upper_[j] + reach) : lower_[j] - reach;
   cut_metric_[k] = gamma_[j];
   cut_support_[static_cast<std::size_t>(k)] = -1;  // dense
   cut_box_[static_cast<std::size_t>(k)] = code;

@@ -32,8 +32,9 @@ namespace mrac {
 // ("Solving Least Squares Problems", 1974, chapter 23): l >= 0, r = b + M l >= -tol, l_a r_a = 0.
 // M may be singular (cuts whose normals are dependent): a constraint dependent on the passive
 // set enters by a step along M's null space that frees one of them, and a round that does not
-// lower the objective ends the solve (degenerate cycling). warm: start from l (>= 0, the passive
-// set where l > 0), else from 0. Stops after `budget` factorizations; returns how many it used.
+// lower the objective ends the solve (degenerate cycling). warm: start from l (>= 0; the passive
+// set where l > 0 and the constraints violated there), else from 0 (the constraints violated
+// at 0). Stops after `budget` factorizations; returns how many it used.
 struct BoundQp {
   Eigen::MatrixXd M, L;
   Eigen::VectorXd b, l, s, rhs, g;

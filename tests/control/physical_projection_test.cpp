@@ -152,6 +152,24 @@ TEST(BoundQp, DependentCutsWithDifferentTargetsAreSolved) {
   }
 }
 
+// The cold start frees every violated constraint at once. One whose multiplier would go
+// negative must leave alone: the others' rise from 0 is the step, not a block (the solver
+// dropped them all, then took them back one by one, a passive-set solve each: 21 here).
+TEST(BoundQp, AColdStartDropsOnlyTheConstraintsThatWouldTurnNegative) {
+  constexpr int k = 20;
+  BoundQp qp;
+  qp.reserve(k);
+  qp.M.topLeftCorner(k, k).setIdentity();
+  qp.M(0, 1) = qp.M(1, 0) = 0.9;  // cut 1 nearly parallel to cut 0 and met once cut 0 acts
+  qp.b.head(k).setConstant(-1);
+  qp.b[1] = -0.5;
+  const int used = qp.solve(k, 1e-12);
+  // The optimum: l_1 = 0 (its residual -0.5 + 0.9 l_0 > 0), every other l = 1.
+  for (int a = 0; a < k; ++a) EXPECT_NEAR(qp.l[a], a == 1 ? 0.0 : 1.0, 1e-12) << a;
+  // One solve with all 20, one without cut 1: a property of the method, not of the machine.
+  EXPECT_LE(used, 2);
+}
+
 Design ur5_design(const std::function<void(Json&)>& edit = {}) {
   Json j = Json::parse(read_text(source_path("data/examples/arms/ur5_mrac.json")));
   j["robot"]["urdf"]["file"] = source_path("data/examples/arms/ur5_like.urdf");
@@ -321,6 +339,47 @@ TEST(ChainPhysicalProjection, RunningOutOfWorkKeepsThePointInTheSetByBisection) 
     EXPECT_LE((e - t * d).norm(), 1e-12 * d.norm()) << "trial " << trial;
   }
   EXPECT_GT(fallbacks, 5);
+}
+
+// A box beyond its reach by a hair (3e-9 of delta, above the trigger of 1e-9) while bodies are
+// far below their floors: the hair is far below the multipliers' tolerance (relative to the
+// largest violation), so a cut on the reach's plane itself was left unmet: the result stayed
+// beyond the reach (here within the trigger; beyond it, the rounds ended outside the set and fell
+// back to bisection: 19 of the 5000 samples of bench runtime_step_chain_7joint). The box's cut
+// lies inside its reach by the bodies' slack, 1e-6 of delta, which the QP does meet.
+TEST(ChainPhysicalProjection, ABoxBeyondItsReachByAHairEndsInsideWithoutTheFallback) {
+  Ur5 arm;
+  const MracSpec& spec = arm.design.controller.mrac;
+  const int n = static_cast<int>(arm.nominal.size() / 11);
+  Eigen::VectorXd x = arm.nominal;
+  for (int b = 0; b < n; ++b) x.segment<10>(10 * b) *= b % 2 ? 0.05 : 0.9;  // every other body shrunk
+  const Eigen::VectorXd inside = arm.nominal, theta = arm.K * x, theta_in = arm.K * inside;
+  // Every bound wide; then the adapted parameter that moved most (relative to delta) gets the
+  // bound its theta_j passes by a hair, which the nominal (the point inside) is within.
+  ProjectionSpec pr = spec.projection;
+  int hair = -1;
+  for (int j = 0; j < arm.p; ++j) {
+    const double reach = 10 * pr.delta[j] + std::abs(theta[j] - theta_in[j]);
+    pr.lower[j] = std::min(pr.lower[j], std::min(theta[j], theta_in[j]) - reach);
+    pr.upper[j] = std::max(pr.upper[j], std::max(theta[j], theta_in[j]) + reach);
+    const auto moved = [&](int i) { return std::abs(theta[i] - theta_in[i]) / pr.delta[i]; };
+    if (spec.gamma[j] > 0 && (hair < 0 || moved(j) > moved(hair))) hair = j;
+  }
+  ASSERT_GE(hair, 0);
+  const bool up = theta[hair] > theta_in[hair];
+  ASSERT_GT(std::abs(theta[hair] - theta_in[hair]), 1e-6 * pr.delta[hair]);
+  if (up) pr.upper[hair] = theta[hair] - pr.delta[hair] * (1 + 3e-9);
+  else pr.lower[hair] = theta[hair] + pr.delta[hair] * (1 + 3e-9);
+  ChainPhysicalProjection proj(arm.K, arm.nominal, arm.nominal, spec.gamma, pr, spec.projection.consistency_margin);
+  ASSERT_FALSE(proj.admissible(x.data()));
+  ASSERT_TRUE(proj.admissible(inside.data()));
+  Eigen::VectorXd P = x;
+  ASSERT_TRUE(proj.project(P.data(), true, inside.data()));
+  EXPECT_FALSE(proj.last_fallback()) << "after " << proj.last_rounds() << " rounds";
+  EXPECT_TRUE(proj.admissible(P.data()));
+  const double reached = (arm.K * P)[hair];
+  if (up) EXPECT_LE(reached, pr.upper[hair] + pr.delta[hair]);
+  else EXPECT_GE(reached, pr.lower[hair] - pr.delta[hair]);
 }
 
 TEST(ChainPhysicalProjection, LiftsAScaledEstimateAndRefusesOneNoBodiesHave) {
