@@ -321,6 +321,7 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
     throw std::logic_error("ChainPhysicalProjection: sizes do not match");
   const FiberBasis f = fiber_basis(K);
   G_ = f.pinv * gamma.asDiagonal();
+  gamma_pinv_t_ = gamma.asDiagonal() * f.pinv.transpose();
   const Eigen::MatrixXd range = G_ * f.pinv.transpose();
   const double c = p > 0 ? range.trace() / static_cast<double>(p) : 0.0;
   gamma_pi_ = range + c * f.null * f.null.transpose();
@@ -331,6 +332,9 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
   cut_gnormal_.setZero(m, cuts);
   cut_target_.setZero(cuts);
   cut_metric_.setZero(cuts);
+  cut_level_.setZero(cuts);
+  cut_theta_.setZero(p, cuts);
+  theta_origin_.setZero(p);
   origin_.setZero(m);
   trial_.setZero(m);
   theta_.setZero(K_.rows());  // sized here: the first projection must not allocate (step() in the runtime)
@@ -387,6 +391,9 @@ bool ChainPhysicalProjection::push_cut(int k, int support, int width, double tar
   else gn = gamma_pi_.col(support);
   const double metric = cut_normal_.col(k).segment(support, width).dot(gn.segment(support, width));
   if (!(metric > 0)) return false;
+  // K gn = K Gamma_pi n = Gamma K+^T n (K K+ = I, K N = 0): from the normal's support alone.
+  if (width == 10) cut_theta_.col(k).noalias() = gamma_pinv_t_.middleCols<10>(support) * cut_normal_.col(k).segment<10>(support);
+  else cut_theta_.col(k) = gamma_pinv_t_.col(support);
   cut_target_[k] = target, cut_metric_[k] = metric, cut_support_[static_cast<std::size_t>(k)] = support;
   cut_width_[static_cast<std::size_t>(k)] = width;
   cut_box_[static_cast<std::size_t>(k)] = -1;
@@ -402,7 +409,7 @@ bool ChainPhysicalProjection::push_body_cut(int k, int c, const Eigen::Vector4d&
   return push_cut(k, 10 * c, 10, floor_[c] + kCutSlack * scale_[c]);
 }
 
-int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box) {
+int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box, bool theta_known) {
   const int capacity = static_cast<int>(cut_target_.size()), entry = k;
   for (int c = 0; c < n_; ++c) {
     if (!(scale_[c] > 0) || clear_of(pi + 10 * c, floor_[c])) continue;
@@ -421,7 +428,7 @@ int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box) {
   // The box only after a cut or with one: eq. (16) in the right-hand side keeps it, to the
   // integrator's rounding, which alone must not restart the integration at every step.
   if (!box && k == entry) return k;
-  theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  if (!theta_known) theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
   for (Eigen::Index j = 0; j < theta_.size() && k < capacity; ++j) {
     const double reach = kBoxTolerance * delta_[j];
     const bool up = theta_[j] > upper_[j] + delta_[j] + reach, down = theta_[j] < lower_[j] - delta_[j] - reach;
@@ -446,6 +453,8 @@ void ChainPhysicalProjection::push_box_cut(int k, int code) {
   const double reach = delta_[j] * (1 - kCutSlack);  // inside by the cuts' slack, not on the plane
   cut_target_[k] = up ? -(upper_[j] + reach) : lower_[j] - reach;
   cut_metric_[k] = gamma_[j];
+  cut_theta_.col(k).setZero();
+  cut_theta_(j, k) = sign * gamma_[j];  // K G = Gamma
   cut_support_[static_cast<std::size_t>(k)] = -1;  // dense
   cut_box_[static_cast<std::size_t>(k)] = code;
 }
@@ -458,18 +467,26 @@ bool ChainPhysicalProjection::project(double* pi_ptr, bool box, const double* in
   int k = add_cuts(pi_ptr, 0, box);
   if (k == 0) return false;
   origin_ = pi;
+  theta_origin_ = theta_;  // add_cuts() computed K pi: a cut was made
   bool done = false;
   double previous = 0;  // the last round's reference
   for (int first = 0; rounds_ < max_rounds_ && factorizations_ < max_factorizations_;) {
     // The projection of the origin onto {n_a . x >= t_a}: x = origin + sum l_a gn_a, l >= 0 from
     // the dual, each cut scaled to a unit metric and the largest violation's size.
+    for (int a = first; a < k; ++a) {  // n_a . origin - t_a, once per cut
+      const int at = cut_support_[static_cast<std::size_t>(a)];
+      cut_level_[a] = (at >= 0 ? cut_normal_.col(a).segment(at, cut_width_[static_cast<std::size_t>(a)])
+                                     .dot(origin_.segment(at, cut_width_[static_cast<std::size_t>(a)]))
+                               : (cut_box_[static_cast<std::size_t>(a)] % 2 ? -1.0 : 1.0) *
+                                     theta_origin_[cut_box_[static_cast<std::size_t>(a)] / 2]) -
+                      cut_target_[a];
+    }
     double reference = 0;
-    for (int a = 0; a < k; ++a)
-      reference = std::max(reference, (cut_target_[a] - cut_normal_.col(a).dot(origin_)) / std::sqrt(cut_metric_[a]));
+    for (int a = 0; a < k; ++a) reference = std::max(reference, -cut_level_[a] / std::sqrt(cut_metric_[a]));
     if (!(reference > 0)) break;
     for (int a = 0; a < k; ++a) {
       const double sa = std::sqrt(cut_metric_[a]);
-      cut_qp_.b[a] = (cut_normal_.col(a).dot(origin_) - cut_target_[a]) / (sa * reference);
+      cut_qp_.b[a] = cut_level_[a] / (sa * reference);
       if (a < first) continue;  // the metric of earlier cuts is unchanged: only the new rows
       for (int b = 0; b <= a; ++b) {
         // Two boxes: k_i^T Gamma_pi k_j = Gamma_ij, so planes of different parameters are
@@ -494,15 +511,20 @@ bool ChainPhysicalProjection::project(double* pi_ptr, bool box, const double* in
     previous = reference;
     ++rounds_;
     pi = origin_;
+    theta_ = theta_origin_;  // K pi, from each cut's K gn
     for (int a = 0; a < k; ++a)
-      if (cut_qp_.l[a] > 0) pi += (cut_qp_.l[a] * reference / std::sqrt(cut_metric_[a])) * cut_gnormal_.col(a);
+      if (cut_qp_.l[a] > 0) {
+        const double step = cut_qp_.l[a] * reference / std::sqrt(cut_metric_[a]);
+        pi += step * cut_gnormal_.col(a);
+        theta_ += step * cut_theta_.col(a);
+      }
     if (!std::isfinite(pi.sum())) {  // never expected: the last estimate in the set is kept
       if (inside) pi = Eigen::Map<const Eigen::VectorXd>(inside, m), fallback_ = true;
       else pi = origin_;
       return inside != nullptr;
     }
     first = k;
-    k = add_cuts(pi_ptr, k, true);
+    k = add_cuts(pi_ptr, k, true, true);
     if (k == first) {  // in the set; or out of storage, or a cut already listed is still missed
       done = in_set(pi_ptr);
       break;

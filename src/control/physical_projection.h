@@ -111,6 +111,10 @@ class ChainPhysicalProjection {
   // project()'s cuts, up to capacity: normals, Gamma_pi times them, targets, supports.
   Eigen::MatrixXd cut_normal_, cut_gnormal_;
   Eigen::VectorXd cut_target_, cut_metric_, origin_;
+  Eigen::VectorXd cut_level_;  // n . origin - target
+  Eigen::MatrixXd cut_theta_;  // K times Gamma_pi times the normal (p per cut)
+  Eigen::MatrixXd gamma_pinv_t_;  // Gamma K+^T (p x 11 n)
+  Eigen::VectorXd theta_origin_;  // K origin
   std::vector<int> cut_support_, cut_width_;
   std::vector<int> cut_box_;  // a box cut's 2 j + (1 for the upper bound), else -1
   Eigen::VectorXd trial_;  // the bisection's point
@@ -118,7 +122,7 @@ class ChainPhysicalProjection {
   int rounds_ = 0, factorizations_ = 0;
   int max_rounds_, max_factorizations_;
   bool fallback_ = false;
-  int add_cuts(const double* pi, int k, bool box);
+  int add_cuts(const double* pi, int k, bool box, bool theta_known = false);  // theta_known: theta_ = K pi
   bool push_cut(int k, int support, int width, double target);
   bool push_body_cut(int k, int c, const Eigen::Vector4d& v);
   void push_box_cut(int k, int code);
