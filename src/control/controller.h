@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "config/design.h"
+#include "control/physical_projection.h"
 #include "robot/robot_model.h"
 
 namespace mrac {
@@ -51,6 +52,8 @@ class Controller {
   // and on every interpolated output, and restarts its stepper from a projected state.
   virtual bool projects() const { return false; }
   virtual bool project_state(double*) { return false; }
+  // A chain's physically consistent estimate (either form): what its projection did so far.
+  virtual ProjectionWork projection_work() const { return {}; }
 };
 
 // Builds the controller a design describes, for the robot model and its true theta.

@@ -166,7 +166,6 @@ void DiscreteMracController::adapt_physical(double* x) {
   previous_ = estimate;  // in the set: the last sample's projection kept it there
   estimate += T_ * dtheta_;
   physical_->project(th, true, previous_.data());
-  fallbacks_ += physical_->last_fallback();
 }
 
 void DiscreteMracController::update(const ControlInput& in, double* x, Eigen::VectorXd& u) {

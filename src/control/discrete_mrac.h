@@ -41,7 +41,8 @@ class DiscreteMracController final : public Controller {
   void update(const ControlInput& in, double* x, Eigen::VectorXd& u) override;
   // Samples whose physically consistent projection ran out of its work bound and ended by
   // bisection (ChainPhysicalProjection::project): in the set, not at its nearest point.
-  long projection_fallbacks() const { return fallbacks_; }
+  long projection_fallbacks() const { return projection_work().fallbacks; }
+  ProjectionWork projection_work() const override { return physical_ ? physical_->work() : ProjectionWork{}; }
 
  private:
   struct Joint {
@@ -69,7 +70,6 @@ class DiscreteMracController final : public Controller {
   // Scratch, sized once.
   Eigen::VectorXd v_, ev_, qhat_dot_, theta_, dtheta_, deficit_, u_last_, descent_;
   Eigen::VectorXd previous_;  // a physical estimate before its sample's step: project()'s fallback
-  long fallbacks_ = 0;
   Eigen::MatrixXd Y_, Dhat_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   void adapt(double* x);  // theta_hat in x to the next sample

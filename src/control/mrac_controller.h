@@ -31,6 +31,7 @@ class MracController final : public Controller {
   // armatures by projection after each step (ChainPhysicalProjection::project).
   bool projects() const override { return physical_ != nullptr; }
   bool project_state(double* x) override { return physical_ && physical_->project(x + num_states() - e_); }
+  ProjectionWork projection_work() const override { return physical_ ? physical_->work() : ProjectionWork{}; }
 
  private:
   const RobotModel& model_;

@@ -459,7 +459,15 @@ void ChainPhysicalProjection::push_box_cut(int k, int code) {
   cut_box_[static_cast<std::size_t>(k)] = code;
 }
 
-bool ChainPhysicalProjection::project(double* pi_ptr, bool box, const double* inside) {
+bool ChainPhysicalProjection::project(double* pi, bool box, const double* inside) {
+  if (!project_once(pi, box, inside)) return false;
+  ++work_.projections;
+  work_.rounds += rounds_, work_.solves += factorizations_, work_.fallbacks += fallback_;
+  work_.most_rounds = std::max(work_.most_rounds, rounds_);
+  return true;
+}
+
+bool ChainPhysicalProjection::project_once(double* pi_ptr, bool box, const double* inside) {
   const Eigen::Index m = K_.cols();
   Eigen::Map<Eigen::VectorXd> pi(pi_ptr, m);
   rounds_ = factorizations_ = 0;

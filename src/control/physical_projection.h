@@ -27,6 +27,15 @@
 
 namespace mrac {
 
+// What a controller's physically consistent projection did over a run (or since a runtime's
+// construction): the project() calls that moved the estimate, their cutting-plane rounds and
+// QP passive-set solves in all, the most rounds of one, and those that ran out of the work bound
+// and ended by bisection (in the set, not at its nearest point).
+struct ProjectionWork {
+  long projections = 0, rounds = 0, solves = 0, fallbacks = 0;
+  int most_rounds = 0;
+};
+
 // min 1/2 l^T M l + b^T l over l >= 0 (M symmetric positive semidefinite, k x k, in the first
 // k rows and columns of preallocated storage) by Lawson and Hanson's active-set method
 // ("Solving Least Squares Problems", 1974, chapter 23): l >= 0, r = b + M l >= -tol, l_a r_a = 0.
@@ -84,6 +93,8 @@ class ChainPhysicalProjection {
   // becomes the point of the segment from inside to pi nearest pi that is in the set (bisection:
   // in the set, not the nearest point; last_fallback() tells).
   bool project(double* pi, bool box = false, const double* inside = nullptr);
+  // Every project() that moved pi since construction (counters only: no allocation).
+  const ProjectionWork& work() const { return work_; }
   // A smaller bound than the default's (for tests of the fallback): rounds in [1, 12],
   // factorizations >= 1.
   void set_budget(int rounds, int factorizations);
@@ -122,6 +133,8 @@ class ChainPhysicalProjection {
   int rounds_ = 0, factorizations_ = 0;
   int max_rounds_, max_factorizations_;
   bool fallback_ = false;
+  ProjectionWork work_;
+  bool project_once(double* pi, bool box, const double* inside);
   int add_cuts(const double* pi, int k, bool box, bool theta_known = false);  // theta_known: theta_ = K pi
   bool push_cut(int k, int support, int width, double target);
   bool push_body_cut(int k, int c, const Eigen::Vector4d& v);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "config/design.h"
+#include "control/physical_projection.h"
 
 namespace mrac {
 
@@ -42,6 +43,10 @@ struct SimulationResult {
   long rhs_evaluations = 0;
   std::size_t output_rows = 0;
   std::vector<std::string> warnings;  // from simulate_into: the design's, then the run's (torque demand beyond a limit, saturation)
+  // A chain's physically consistent estimate: what its projection did (the controller's own
+  // counters); the rest: nothing projected that way.
+  bool physical_projection = false;
+  ProjectionWork projection;
 };
 
 // Receives one log row at each output time; columns as log_columns().

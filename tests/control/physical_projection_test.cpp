@@ -20,6 +20,7 @@
 #include "robot/pseudo_inertia.h"
 #include "robot/robot_model.h"
 #include "robot/serial_chain.h"
+#include "sim/simulation_outputs.h"
 #include "sim/simulator.h"
 #include "test_util.h"
 
@@ -451,6 +452,49 @@ TEST(ChainPhysicalProjection, IsOnByDefaultForAChainsMrac) {
   EXPECT_EQ(Json::parse(chain.effective_json).at("controller").at("projection").at("physically_consistent"), true);
   const Design closed_form = load_design(source_path("data/paper/mrac.json"));
   EXPECT_FALSE(closed_form.controller.mrac.projection.physically_consistent);
+}
+
+// metrics.json's physical_projection: the run's projections counted by the controller's own
+// projection, in both forms, against what they must satisfy: at most one a sample for the
+// discrete controller, at least one round each, at most 12 (the bound), at least one QP solve a
+// round, and no fallback on these runs. Absent (null) where nothing is projected that way (the
+// paper's closed-form two-link law).
+TEST(ChainPhysicalProjection, TheRunsMetricsSayWhatTheProjectionDid) {
+  for (const bool discrete : {false, true}) {
+    Json j = Json::parse(read_text(source_path("data/examples/arms/ur5_mrac.json")));
+    j["robot"]["urdf"]["file"] = source_path("data/examples/arms/ur5_like.urdf");
+    j["scenario"]["duration"] = 2.0;
+    if (discrete) j["scenario"]["sampling_period"] = 1e-3, j["scenario"]["discretization"] = "zoh";
+    const Design d = parse_design(j.dump(), "ur5.json");
+    const SimulationResult r = simulate(d);
+    ASSERT_FALSE(r.diverged);
+    ASSERT_TRUE(r.physical_projection);
+    const ProjectionWork& w = r.projection;
+    std::printf("%s: %ld projections, %.3g rounds and %.3g QP solves each, at most %d rounds, %ld fallbacks\n",
+                discrete ? "discrete" : "continuous", w.projections,
+                static_cast<double>(w.rounds) / static_cast<double>(w.projections),
+                static_cast<double>(w.solves) / static_cast<double>(w.projections), w.most_rounds, w.fallbacks);
+    EXPECT_GT(w.projections, 100) << "the UR5's bodies sit at their floors for most of the run";
+    if (discrete) {
+      EXPECT_LE(w.projections, 2000);
+    }
+    EXPECT_GE(w.rounds, w.projections);
+    EXPECT_GE(w.solves, w.rounds);
+    EXPECT_GE(w.most_rounds, 1);
+    EXPECT_LE(w.most_rounds, 12);
+    EXPECT_EQ(w.fallbacks, 0);
+    const Json m = Json::parse(metrics_to_json(d, r)).at("physical_projection");
+    EXPECT_EQ(m.at("projections").get<long>(), w.projections);
+    EXPECT_EQ(m.at("fallbacks").get<long>(), w.fallbacks);
+    EXPECT_EQ(m.at("most_rounds").get<int>(), w.most_rounds);
+    EXPECT_NEAR(m.at("rounds_per_projection").get<double>() * static_cast<double>(w.projections),
+                static_cast<double>(w.rounds), 1e-9 * static_cast<double>(w.rounds));
+    EXPECT_NEAR(m.at("qp_solves_per_projection").get<double>() * static_cast<double>(w.projections),
+                static_cast<double>(w.solves), 1e-9 * static_cast<double>(w.solves));
+  }
+  const Design paper = load_design(source_path("data/paper/mrac.json"));
+  SimulationResult none;
+  EXPECT_TRUE(Json::parse(metrics_to_json(paper, none)).at("physical_projection").is_null());
 }
 
 // The fixed-step RK4 projects after each step too: the paper's run on the URDF arm keeps D(q,
