@@ -485,5 +485,6 @@ const double* MracRuntime::theta_hat() const noexcept {
 }
 
 long MracRuntime::projection_fallbacks() const noexcept { return controller_->projection_fallbacks(); }
+ProjectionWork MracRuntime::projection_work() const noexcept { return controller_->projection_work(); }
 
 }  // namespace mrac

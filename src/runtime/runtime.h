@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "config/design.h"        // the MracSpec and ProjectionSpec structs (header only)
+#include "control/physical_projection.h"  // the ProjectionWork struct
 #include "robot/chain_description.h"
 #include "synth/mrac_synthesis.h" // the JointGains struct (header only)
 
@@ -91,6 +92,10 @@ class MracRuntime {
   // ran out of its work bound (12 cutting-plane rounds, 96 QP solves) and kept the estimate
   // physical by bisection towards the last one, not at the nearest physical point; 0 otherwise.
   long projection_fallbacks() const noexcept;
+  // All of what that projection did since construction (control/physical_projection.h): the
+  // samples it moved the estimate, its rounds and QP solves, the most rounds of one sample, the
+  // fallbacks; zeros without a physically consistent estimate.
+  ProjectionWork projection_work() const noexcept;
 
  private:
   RuntimeParameters parameters_;

@@ -142,6 +142,12 @@ TEST(Runtime, AChainsEstimateIsPhysicalAfterEverySampleOfASlowRamp) {
   EXPECT_EQ(moved, 0);
   EXPECT_EQ(runtime.projection_fallbacks(), 0) << "the ramp fits in the work bound (test of the fallback: "
                                                   "ChainPhysicalProjection.RunningOutOfWork...)";
+  const ProjectionWork w = runtime.projection_work();
+  EXPECT_EQ(w.fallbacks, runtime.projection_fallbacks());
+  EXPECT_GT(w.projections, 0);
+  EXPECT_LE(w.projections, 600);  // at most one a sample
+  EXPECT_GE(w.rounds, w.projections);
+  EXPECT_LE(w.most_rounds, 12);
 }
 
 void expect_round_trip(const Design& d, const std::string& name) {
