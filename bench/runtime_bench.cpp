@@ -1,6 +1,7 @@
 // One step() of the embeddable runtime: the paper's MRAC (data/paper/mrac.json at 1 kHz, ZOH)
-// and issue 13's arm with the saturation remedy, which solves with D_hat while saturated; then
-// the worst step of a run, which the mean hides.
+// and issue 13's arm with the saturation remedy, which solves with D_hat while saturated; serial
+// chains against an open-loop ramp and in a design's own closed loop; then the worst step of a
+// run, which the mean hides.
 // Run: build/release/bench/mrac_bench --benchmark_filter=runtime
 #include <benchmark/benchmark.h>
 
