@@ -844,6 +844,23 @@ ScenarioSpec read_scenario(const Node& node, const RobotSpec& robot, const Contr
               "must all be before the end of the run (scenario.duration " + format_number(s.duration) + " s; the last is " +
                   format_number(sig.times.back()) + " s)");
   }
+  // Samples that end before the run does: the rest of the run holds the last one (a trajectory at
+  // rest at its last position, a csv reference at its last value), rarely what was meant. A gap
+  // of up to two sample spacings is a file that ends one sample before the run: not warned.
+  const auto warn_short = [&](const std::vector<double>& times, const std::string& at, const char* held) {
+    if (times.size() < 2) return;
+    const double spacing = (times.back() - times.front()) / static_cast<double>(times.size() - 1);
+    const double gap = s.duration - times.back();
+    if (gap > 2 * spacing && gap > 1e-9 * s.duration)
+      warn(at + ": its samples end at " + format_number(times.back()) + " s, " + format_number(gap) +
+           " s before the end of the run (scenario.duration " + format_number(s.duration) + " s), which " + held);
+  };
+  if (s.trajectory) warn_short(s.trajectory->times, r.child_path("trajectory"), "holds the last position at rest");
+  for (std::size_t j = 0; j < distinct; ++j)
+    if (s.reference[j].kind == SignalKind::csv)
+      warn_short(s.reference[j].times,
+                 r.child_path("reference") + (per_joint_reference ? "[" + std::to_string(j) + "]" : ""),
+                 "holds the last value");
   // A chain's reference past a joint's position limits drives the arm into its stops: warned
   // with the signal's range over the run (sampled finely, and just inside each of its pieces).
   if (robot.chain && !s.reference.empty()) {

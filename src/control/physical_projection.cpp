@@ -450,7 +450,10 @@ void ChainPhysicalProjection::push_box_cut(int k, int code) {
   const double sign = up ? -1.0 : 1.0;
   cut_normal_.col(k) = sign * K_.row(j).transpose();
   cut_gnormal_.col(k) = sign * G_.col(j);
-  const double reach = delta_[j] * (1 - kCutSlack);  // inside by the cuts' slack, not on the plane
+  // Inside by the cuts' slack, not on the plane: the QP leaves a cut unmet by up to its tolerance
+  // times sqrt(gamma_j) x the largest violation, within this slack unless that violation is 1e4
+  // times delta_j / sqrt(gamma_j) or more (then the rounds may end outside, and the fallback acts).
+  const double reach = delta_[j] * (1 - kCutSlack);
   cut_target_[k] = up ? -(upper_[j] + reach) : lower_[j] - reach;
   cut_metric_[k] = gamma_[j];
   cut_theta_.col(k).setZero();
@@ -534,8 +537,11 @@ bool ChainPhysicalProjection::project_once(double* pi_ptr, bool box, const doubl
     first = k;
     k = add_cuts(pi_ptr, k, true, true);
     if (k == first) {  // in the set; or out of storage, or a cut already listed is still missed
-      done = in_set(pi_ptr);
-      break;
+      if ((done = in_set(pi_ptr))) break;
+      // The round's K pi came from the cuts' K Gamma_pi n, to rounding: a box that the exact K pi
+      // (in_set's, in theta_) finds beyond its trigger gets its cut now.
+      k = add_cuts(pi_ptr, k, true, true);
+      if (k == first) break;
     }
   }
   if (!done && inside) bisect(pi_ptr, inside);

@@ -96,6 +96,39 @@ TEST(BoundQp, SolutionsSatisfyTheOptimalityConditions) {
   }
 }
 
+// A warm start, as project()'s later rounds make it: the first cuts solved, more added, the solve
+// continued from the last multipliers (the new cuts at 0; those violated there enter at once).
+TEST(BoundQp, WarmStartsSatisfyTheOptimalityConditions) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> z;
+  int warm_solves = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int k = 2 + trial % 14, k0 = 1 + trial % (k - 1);
+    Eigen::MatrixXd A(k + 2, k);
+    for (int i = 0; i < A.size(); ++i) A.data()[i] = z(rng);
+    Eigen::MatrixXd M = A.transpose() * A;
+    if (trial % 3 == 0) M.diagonal().setOnes();  // nearly orthogonal normals
+    M = (M + M.transpose()).eval() / 2;
+    if (Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues()[0] <= 1e-3) continue;
+    Eigen::VectorXd b(k);
+    for (int i = 0; i < k; ++i) b[i] = z(rng);
+    BoundQp qp;
+    qp.reserve(16);
+    qp.M.topLeftCorner(k, k) = M;
+    qp.b.head(k) = b;
+    qp.solve(k0, 1e-12);
+    for (int a = k0; a < k; ++a) qp.l[a] = 0;
+    warm_solves += qp.solve(k, 1e-12, true);
+    const Eigen::VectorXd l = qp.l.head(k), r = b + M * l;
+    for (int a = 0; a < k; ++a) {
+      EXPECT_GE(l[a], 0) << "trial " << trial;
+      EXPECT_GE(r[a], -1e-9) << "trial " << trial;
+      EXPECT_LE(std::abs(l[a] * r[a]), 1e-9) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(warm_solves, 100);
+}
+
 // A passive set the ridge cannot keep regular (an indefinite matrix, as duplicated or
 // mis-scaled cuts make): no multiplier at all rather than infinite ones (a UR10e's hybrid run went
 // from such a solve to NaN estimates).
@@ -319,11 +352,19 @@ TEST(ChainPhysicalProjection, RunningOutOfWorkKeepsThePointInTheSetByBisection) 
       if (full.body_constrained(b) && (b + trial) % 3 == 0) x.segment<10>(10 * b) *= 0.02 + 0.005 * trial;
     const Eigen::VectorXd inside = 1.1 * arm.nominal;
     ASSERT_TRUE(full.admissible(inside.data()));
-    Eigen::VectorXd P = x, Q = x;
+    Eigen::VectorXd P = x, Q = x, same = inside;
     ASSERT_TRUE(full.project(P.data(), false, inside.data()));
     EXPECT_FALSE(full.last_fallback()) << "trial " << trial << ": the default bound sufficed";
+    const ProjectionWork before = brief.work();
+    EXPECT_FALSE(brief.project(same.data(), false, inside.data()));  // in the set: not counted
+    EXPECT_EQ(brief.work().projections, before.projections);
     ASSERT_TRUE(brief.project(Q.data(), false, inside.data()));
     EXPECT_EQ(brief.last_rounds(), 1);
+    const ProjectionWork after = brief.work();  // the counters follow each call's own
+    EXPECT_EQ(after.projections, before.projections + 1);
+    EXPECT_EQ(after.rounds, before.rounds + brief.last_rounds());
+    EXPECT_EQ(after.fallbacks, before.fallbacks + (brief.last_fallback() ? 1 : 0));
+    EXPECT_EQ(after.most_rounds, 1);
     EXPECT_TRUE(brief.admissible(Q.data(), 1e-9)) << "trial " << trial;  // 1e-9: the box's trigger
     if (!brief.last_fallback()) continue;
     ++fallbacks;
@@ -373,14 +414,19 @@ TEST(ChainPhysicalProjection, ABoxBeyondItsReachByAHairEndsInsideWithoutTheFallb
   else pr.lower[hair] = theta[hair] + pr.delta[hair] * (1 + 3e-9);
   ChainPhysicalProjection proj(arm.K, arm.nominal, arm.nominal, spec.gamma, pr, spec.projection.consistency_margin);
   ASSERT_FALSE(proj.admissible(x.data()));
+  ASSERT_GT(std::abs(theta[hair] - (up ? pr.upper[hair] : pr.lower[hair])), pr.delta[hair] * (1 + 1e-9))
+      << "x is beyond the box's trigger";
   ASSERT_TRUE(proj.admissible(inside.data()));
   Eigen::VectorXd P = x;
   ASSERT_TRUE(proj.project(P.data(), true, inside.data()));
   EXPECT_FALSE(proj.last_fallback()) << "after " << proj.last_rounds() << " rounds";
   EXPECT_TRUE(proj.admissible(P.data()));
+  // Inside the reach, and on the box cut's plane (1e-6 of delta inside it, met to the QP's
+  // tolerance): the box acts, it is not the bodies' cuts that brought theta_j in.
   const double reached = (arm.K * P)[hair];
-  if (up) EXPECT_LE(reached, pr.upper[hair] + pr.delta[hair]);
-  else EXPECT_GE(reached, pr.lower[hair] - pr.delta[hair]);
+  const double beyond = up ? reached - (pr.upper[hair] + pr.delta[hair]) : (pr.lower[hair] - pr.delta[hair]) - reached;
+  EXPECT_LE(beyond, 0);
+  EXPECT_GE(beyond, -1e-5 * pr.delta[hair]);
 }
 
 TEST(ChainPhysicalProjection, LiftsAScaledEstimateAndRefusesOneNoBodiesHave) {
@@ -492,9 +538,12 @@ TEST(ChainPhysicalProjection, TheRunsMetricsSayWhatTheProjectionDid) {
     EXPECT_NEAR(m.at("qp_solves_per_projection").get<double>() * static_cast<double>(w.projections),
                 static_cast<double>(w.solves), 1e-9 * static_cast<double>(w.solves));
   }
-  const Design paper = load_design(source_path("data/paper/mrac.json"));
-  SimulationResult none;
-  EXPECT_TRUE(Json::parse(metrics_to_json(paper, none)).at("physical_projection").is_null());
+  Json paper = Json::parse(read_text(source_path("data/paper/mrac.json")));
+  paper["scenario"]["duration"] = 0.2;
+  const Design closed_form = parse_design(paper.dump(), "mrac.json");
+  const SimulationResult none = simulate(closed_form);
+  EXPECT_FALSE(none.physical_projection);
+  EXPECT_TRUE(Json::parse(metrics_to_json(closed_form, none)).at("physical_projection").is_null());
 }
 
 // The fixed-step RK4 projects after each step too: the paper's run on the URDF arm keeps D(q,

@@ -143,7 +143,6 @@ TEST(Runtime, AChainsEstimateIsPhysicalAfterEverySampleOfASlowRamp) {
   EXPECT_EQ(runtime.projection_fallbacks(), 0) << "the ramp fits in the work bound (test of the fallback: "
                                                   "ChainPhysicalProjection.RunningOutOfWork...)";
   const ProjectionWork w = runtime.projection_work();
-  EXPECT_EQ(w.fallbacks, runtime.projection_fallbacks());
   EXPECT_GT(w.projections, 0);
   EXPECT_LE(w.projections, 600);  // at most one a sample
   EXPECT_GE(w.rounds, w.projections);

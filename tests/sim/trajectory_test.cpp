@@ -4,6 +4,7 @@
 // end, and the design rules (effective design, relative file, refusals).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -324,6 +325,16 @@ TEST(TrajectoryPlayback, HeldAtTheLastPositionAfterTheEnd) {
   const simtest::Run r = simtest::run(paper_trajectory_design(dir + "/traj.csv", duration));
   ASSERT_FALSE(r.result.diverged);
   ASSERT_GT(std::abs(motions[1].qdot(T)), 0.5);  // joint 2 really arrives moving
+  // Ending 1 s before the run is warned, with both times; ending one sample before it is not.
+  const auto ends_early = [](const Design& d) {
+    return std::count_if(d.warnings.begin(), d.warnings.end(), [](const std::string& w) {
+      return w.find("scenario.trajectory: its samples end at 1.5 s, 1 s before the end of the run") != std::string::npos;
+    });
+  };
+  EXPECT_EQ(ends_early(simtest::design_from(paper_trajectory_design(dir + "/traj.csv", duration))), 1);
+  const Design one_short = simtest::design_from(paper_trajectory_design(dir + "/traj.csv", T + h));
+  EXPECT_TRUE(std::none_of(one_short.warnings.begin(), one_short.warnings.end(),
+                           [](const std::string& w) { return w.find("samples end at") != std::string::npos; }));
   const auto worst = worst_against(r, motions, T - 1e-9);
   const auto t = r.log.column("t");
   for (std::size_t i = 0; i < 2; ++i) {
@@ -401,6 +412,24 @@ TEST(Trajectory, ACsvReferencesEffectiveDesignRunsFromAnotherFolder) {
   const Design again = parse_design(d.effective_json, "config.json", testing::temp_dir("csv_reference_elsewhere"));
   ASSERT_EQ(again.scenario.reference.size(), d.scenario.reference.size());
   EXPECT_EQ(again.scenario.reference[0].values, d.scenario.reference[0].values);
+  // The table reaches the run's end: no warning of it (the paper's bounds have their own). A run
+  // past the table's end is warned: the reference holds its last value from 2 s on.
+  const auto ends_early = [](const Design& design) {
+    return std::count_if(design.warnings.begin(), design.warnings.end(), [](const std::string& w) {
+      return w.find("scenario.reference: its samples end at 2 s, 3 s before the end of the run "
+                    "(scenario.duration 5 s), which holds the last value") != std::string::npos;
+    });
+  };
+  const auto any_early = [](const Design& design) {
+    return std::count_if(design.warnings.begin(), design.warnings.end(),
+                         [](const std::string& w) { return w.find("samples end at") != std::string::npos; });
+  };
+  EXPECT_EQ(any_early(d), 0);
+  j["scenario"]["duration"] = 5;
+  testing::write_text(dir + "/longer.json", j.dump());
+  const Design longer = load_design(dir + "/longer.json");
+  EXPECT_EQ(ends_early(longer), 1);
+  EXPECT_EQ(any_early(longer), 1);
 }
 
 std::string refusal(const Json& j) {
