@@ -97,6 +97,7 @@ std::string result_json(const Design& design, const ExciteSpec& spec, const exci
                      {"objective_start", r.optimization.start_cost}, {"objective_best", r.optimization.best_cost}}},
       {"logs", logs},
       {"notes", r.notes},
+      {"warnings", design.warnings},  // what reading the design warned (as metrics.json's)
       {"seconds", r.seconds}};
   return out.dump(2) + "\n";
 }

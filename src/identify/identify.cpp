@@ -303,7 +303,8 @@ IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
 
   const LeastSquares least = least_squares(stacked);
   result.excitation = analyze_excitation(least, layout.names);
-  result.warnings = result.excitation.warnings;
+  result.warnings = design.warnings;  // what reading the design warned first, as metrics.json's
+  result.warnings.insert(result.warnings.end(), result.excitation.warnings.begin(), result.excitation.warnings.end());
   for (const auto* group : {&result.identification, &result.validation})
     for (const LogFit& f : *group)
       for (const std::string& finding : f.log.diagnostics.findings) result.warnings.push_back(finding);

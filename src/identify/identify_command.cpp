@@ -128,7 +128,9 @@ int run_identify_command(const std::string& design_path, const std::string& out_
     else std::cerr << "mrac identify: note: gnuplot is not on PATH; no plots written (the data are in fit.csv)\n";
   }
   out.commit();
-  for (const auto& w : result.warnings) std::cerr << "mrac identify: warning: " << w << "\n";
+  // The design's own warnings head the list and were printed as it was read.
+  for (std::size_t k = design.warnings.size(); k < result.warnings.size(); ++k)
+    std::cerr << "mrac identify: warning: " << result.warnings[k] << "\n";
   std::cerr << "mrac identify: " << result.layout.size << " parameters from " << result.identification.size()
             << " log(s); relative torque error " << 100 * result.identification_stacked.relative_error << " %";
   for (const auto& f : result.validation)

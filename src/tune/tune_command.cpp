@@ -178,6 +178,7 @@ TuneSummary run_tune_command(const std::string& design_path, const std::string& 
                  {"held_out_final_cost", held_after.cost},
                  {"variables", vars},
                  {"flags", flags},
+                 {"warnings", design.warnings},  // what reading the design warned (as metrics.json's)
                  {"tuning_scenarios", {{"before", metrics_json(before)}, {"after", metrics_json(after)}}},
                  {"held_out_scenarios", {{"before", metrics_json(held_before)}, {"after", metrics_json(held_after)}}}};
   std::ofstream(dir.file("report.json")) << report.dump(2) << "\n";

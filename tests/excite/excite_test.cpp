@@ -276,7 +276,11 @@ TEST(Excite, RefusesAHoldingTorqueBeyondTheLimit) {
 
 TEST(Excite, CommandWritesAPlayableTrajectoryAndItsReport) {
   const std::string dir = temp_dir("excite_command");
-  write_text(dir + "/design.json", two_link_design(R"(, "plots": false)"));
+  // q1_offset -pi/2 + 4 pi: the same arm, with the design's warning (beyond one turn: degrees?),
+  // which excitation.json lists as metrics.json does.
+  std::string design = two_link_design(R"(, "plots": false)");
+  design.replace(design.find("-1.5707963267948966"), 19, "10.995574287564276");
+  write_text(dir + "/design.json", design);
   const CommandResult r = run_mrac("excite " + dir + "/design.json --out " + dir + "/out");
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* f : {"trajectory.csv", "excitation.json", "report.md", "config.json"})
@@ -284,6 +288,8 @@ TEST(Excite, CommandWritesAPlayableTrajectoryAndItsReport) {
   const std::string csv = read_text(dir + "/out/trajectory.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,q1,q2,qdot1,qdot2,qddot1,qddot2,tau1,tau2");
   const auto j = nlohmann::json::parse(read_text(dir + "/out/excitation.json"));
+  ASSERT_EQ(j.at("warnings").size(), 1u);
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("robot.q1_offset"), std::string::npos) << j["warnings"];
   EXPECT_EQ(j.at("joints").size(), 2u);
   EXPECT_EQ(j.at("joints")[0].at("a").size(), 4u);
   EXPECT_TRUE(j.at("limits").at("feasible").get<bool>());

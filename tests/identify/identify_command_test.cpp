@@ -40,11 +40,17 @@ TEST(IdentifyCommand, WritesIdentifiedJsonReportFitAndPlots) {
   write_synthetic_log(dir + "/arm.csv", arm, o);
   o.seed = 2;
   write_synthetic_log(dir + "/val.csv", arm, o);
-  write_text(dir + "/design.json", synthetic_design(arm.theta, body(true)));
+  // q1_offset 4 pi: the same arm, with the design's warning (beyond one turn: degrees?), which
+  // identified.json's warnings list first, as metrics.json does.
+  std::string design = synthetic_design(arm.theta, body(true));
+  design.replace(design.find(R"("gravity": 9.81)"), 15, R"("gravity": 9.81, "q1_offset": 12.566370614359172)");
+  write_text(dir + "/design.json", design);
   const std::string out = dir + "/out";
   ASSERT_EQ(run_identify_command(dir + "/design.json", out), 0);
 
   const auto j = nlohmann::json::parse(read_text(out + "/identified.json"));
+  ASSERT_GE(j.at("warnings").size(), 1u);
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("robot.q1_offset"), std::string::npos) << j["warnings"];
   for (const char* key : {"theta", "theta_std", "friction", "armature", "torque_rms", "relative_torque_error",
                           "validation", "condition_number", "rank", "warnings", "solver", "comparisons"})
     EXPECT_TRUE(j.contains(key)) << key;

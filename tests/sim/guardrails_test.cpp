@@ -272,8 +272,10 @@ TEST(TuneFlags, ReportsThatTheBestDesignSaturatesAndAVariableOnItsBound) {
 // flagged: the cost (a penalty) alone hid both, and the run said only "cost x -> x".
 TEST(TuneFlags, ReportsABrokenConstraintAndADivergedScenario) {
   const std::string dir = temp_dir("tune_flags_constraint");
+  // q1_offset -pi/2 + 4 pi: hanging down as ever, with the design's warning (beyond one turn:
+  // degrees?), which report.json lists as metrics.json does.
   const std::string spec = R"({"robot": {"model": "two_link_planar", "physical": {"masses": [3, 2], "lengths": [0.5, 0.4]},
-      "q1_offset": -1.5707963267948966},
+      "q1_offset": 10.995574287564276},
     "reference_model": {"natural_frequency": 6, "damping": 1},
     "controller": {"type": "mrac", "lambda": 10, "observer": {"bandwidth": 150, "damping": 1}, "gamma": 0.01,
       "projection": {"bounds_scale": [0.5, 1.5], "delta": 0.05}},
@@ -296,6 +298,8 @@ TEST(TuneFlags, ReportsABrokenConstraintAndADivergedScenario) {
     flagged += f.get<std::string>().find("breaks constraint 0") != std::string::npos ||
                f.get<std::string>().find("\"tight\" diverges") != std::string::npos;
   EXPECT_EQ(flagged, 2) << report["flags"].dump(1);
+  ASSERT_EQ(report.at("warnings").size(), 1u);
+  EXPECT_NE(report["warnings"][0].get<std::string>().find("robot.q1_offset"), std::string::npos) << report["warnings"];
 }
 
 // ---- the design file ------------------------------------------------------------------------
