@@ -27,6 +27,7 @@ MracController::MracController(const RobotModel& model, const MracSpec& spec, co
       throw std::logic_error("MracController: physically consistent estimates need their projection");
     physical_ = std::make_unique<ChainPhysicalProjection>(*physical->projection);
     estimate0_ = physical->pi_hat0;
+    inside_ = estimate0_;
     e_ = physical_->num_standard();
   }
   for (const auto& g : gains.joints) {
@@ -171,6 +172,14 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
     project_two_link_inertia(th, spec_.gamma.data(), pr.inertia_det_min, pr.inertia_det_start, dth);
   if (at_limit && spec_.saturation == SaturationAdaptation::stop)
     for (int j = 0; j < e_; ++j) dth[j] = 0;
+}
+
+bool MracController::project_state(double* x) {
+  if (!physical_) return false;
+  double* pi = x + num_states() - e_;
+  const bool moved = physical_->project(pi, false, inside_.data());
+  inside_ = Eigen::Map<const Eigen::VectorXd>(pi, e_);  // in the set now (or already)
+  return moved;
 }
 
 }  // namespace mrac

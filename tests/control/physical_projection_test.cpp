@@ -15,6 +15,7 @@
 #include <random>
 
 #include "control/controller.h"
+#include "control/mrac_controller.h"
 #include "control/projection.h"
 #include "robot/chain_model.h"
 #include "robot/pseudo_inertia.h"
@@ -22,6 +23,7 @@
 #include "robot/serial_chain.h"
 #include "sim/simulation_outputs.h"
 #include "sim/simulator.h"
+#include "synth/design_synthesis.h"
 #include "test_util.h"
 
 namespace mrac {
@@ -427,6 +429,34 @@ TEST(ChainPhysicalProjection, ABoxBeyondItsReachByAHairEndsInsideWithoutTheFallb
   const double beyond = up ? reached - (pr.upper[hair] + pr.delta[hair]) : (pr.lower[hair] - pr.delta[hair]) - reached;
   EXPECT_LE(beyond, 0);
   EXPECT_GE(beyond, -1e-5 * pr.delta[hair]);
+}
+
+// The continuous controller's projection (after each integration step) falls back as the
+// discrete one does: with one round allowed, estimates with shrunk bodies end physical, by
+// bisection towards the last physical estimate, which it keeps (pi_hat0 at first).
+TEST(ChainPhysicalProjection, TheContinuousControllerFallsBackToItsLastPhysicalEstimate) {
+  Ur5 arm;
+  const MracSpec& spec = arm.design.controller.mrac;
+  PhysicalEstimate e = physical_estimate(*arm.model, spec, arm.design.scenario.theta_hat0);
+  ChainPhysicalProjection brief = *e.projection;
+  brief.set_budget(1, 96);
+  e.projection = std::make_shared<const ChainPhysicalProjection>(brief);
+  MracController controller(*arm.model, spec, synthesize_design(arm.design), arm.design.scenario.theta_hat0,
+                            arm.design.scenario.torque_limit, &e);
+  std::vector<double> x(static_cast<std::size_t>(controller.num_states()));
+  controller.initial_state(x.data());
+  const int m = brief.num_standard(), n = m / 11;
+  double* pi = x.data() + x.size() - m;
+  for (int trial = 0; trial < 12; ++trial) {
+    for (int b = 0; b < n; ++b)
+      if (brief.body_constrained(b) && (b + trial) % 3 == 0)
+        for (int k = 0; k < 10; ++k) pi[10 * b + k] *= 0.02 + 0.005 * trial;
+    ASSERT_TRUE(controller.project_state(x.data())) << "trial " << trial;
+    EXPECT_TRUE(brief.admissible(pi, 1e-9)) << "trial " << trial;  // 1e-9: the box's trigger
+  }
+  // One round is too few for some of these (the fallback test above): they fell back.
+  EXPECT_GT(controller.projection_work().fallbacks, 0);
+  EXPECT_EQ(controller.projection_work().projections, 12);
 }
 
 TEST(ChainPhysicalProjection, LiftsAScaledEstimateAndRefusesOneNoBodiesHave) {
