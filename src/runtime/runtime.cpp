@@ -451,6 +451,12 @@ MracRuntime::MracRuntime(const RuntimeParameters& parameters)
 
 MracRuntime::~MracRuntime() = default;
 
+bool MracRuntime::step(std::span<const double> q, std::span<const double> r, std::span<double> u) noexcept {
+  const auto n = static_cast<std::size_t>(n_);
+  if (q.size() != n || r.size() != n || u.size() != n) return false;
+  return step(q.data(), r.data(), u.data());
+}
+
 bool MracRuntime::step(const double* q, const double* r, double* u) noexcept {
   bool finite = true;
   for (int i = 0; i < n_; ++i) finite = finite && std::isfinite(q[i]) && std::isfinite(r[i]);

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <iosfwd>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -78,6 +79,9 @@ class MracRuntime {
   // A non-finite q or r is refused: u is the last torque (0 after reset), the state is kept, and
   // the result is false. The arrays must hold dof() values (not checked: raw pointers).
   bool step(const double* q, const double* r, double* u) noexcept;
+  // The same with the sizes checked: false, with u untouched and the state kept, when q, r or u
+  // does not hold exactly dof() values (a driver's array of another arm's size).
+  bool step(std::span<const double> q, std::span<const double> r, std::span<double> u) noexcept;
   void reset() noexcept;  // back to the initial state (theta_hat0, filters at rest), last torque 0
   // The whole controller state, for a bumpless restart: state_size() doubles, in an order of this
   // version and design only (save and restore with the same export). restore_state refuses (false,

@@ -309,6 +309,18 @@ TEST(Runtime, BadSamplesStatesAndParametersAreRefused) {
   a.step(q_of(400).data(), r, ua);
   b.step(q_of(400).data(), r, ub);
   EXPECT_EQ(ua[0], ub[0]);  // neither restore changed the state
+  // Sized arrays: one of another size is refused (u untouched, the state kept); the right sizes
+  // step as the raw pointers do.
+  const std::vector<double> q3 = {0.1, 0.2, 0.3}, r2 = {1, 1};
+  std::vector<double> u3(3, -7.0), u2(2);
+  EXPECT_FALSE(a.step(q3, r2, u2));
+  EXPECT_FALSE(a.step(std::span<const double>(q3.data(), 2), r2, u3));
+  EXPECT_EQ(u3, std::vector<double>(3, -7.0));
+  const auto q401 = q_of(401);
+  EXPECT_TRUE(a.step(std::span<const double>(q401), r2, u2));
+  b.step(q401.data(), r, ub);
+  EXPECT_EQ(u2[0], ub[0]);
+  EXPECT_EQ(u2[1], ub[1]);
   RuntimeParameters short_theta = runtime_parameters(d);
   short_theta.theta_hat0.conservativeResize(3);
   try {
