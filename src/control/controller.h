@@ -49,9 +49,10 @@ class Controller {
   // A continuous controller whose state must stay in a set its right-hand side does not keep (a
   // chain's physically consistent estimate, docs/theory.md): project_state() moves x into the set and
   // returns true when it changed x. The simulator calls it after every accepted integration step
-  // and on every interpolated output, and restarts its stepper from a projected state.
+  // and on every interpolated output (output true: x is not the integration's, and must leave
+  // nothing behind in the controller), and restarts its stepper from a projected state.
   virtual bool projects() const { return false; }
-  virtual bool project_state(double*) { return false; }
+  virtual bool project_state(double*, bool /*output*/ = false) { return false; }
   // A chain's physically consistent estimate (either form): what its projection did so far.
   virtual ProjectionWork projection_work() const { return {}; }
 };

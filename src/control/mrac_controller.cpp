@@ -174,11 +174,13 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
     for (int j = 0; j < e_; ++j) dth[j] = 0;
 }
 
-bool MracController::project_state(double* x) {
+bool MracController::project_state(double* x, bool output) {
   if (!physical_) return false;
   double* pi = x + num_states() - e_;
   const bool moved = physical_->project(pi, false, inside_.data());
-  inside_ = Eigen::Map<const Eigen::VectorXd>(pi, e_);  // in the set now (or already)
+  // Only a point known to be in the set: an estimate left alone may be beyond the box by the
+  // integrator's rounding (box false checks it only once something is cut).
+  if (moved && !output && physical_->last_in_set()) inside_ = Eigen::Map<const Eigen::VectorXd>(pi, e_);
   return moved;
 }
 

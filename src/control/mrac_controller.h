@@ -29,10 +29,11 @@ class MracController final : public Controller {
   void velocity_estimate(const ControlInput& in, const double* x, Eigen::VectorXd& out) const override;
   // A chain's physically consistent estimate: eq. (16) in the right-hand side, the bodies and
   // armatures by projection after each step (ChainPhysicalProjection::project). Should the
-  // projection run out of its work bound, it bisects towards the last estimate it left
-  // physical (pi_hat0 at first), as the discrete controller does.
+  // projection run out of its work bound, it bisects towards the last estimate of the
+  // integration it moved into the set (pi_hat0 at first), as the discrete controller does; an
+  // output's projection leaves that point as it is.
   bool projects() const override { return physical_ != nullptr; }
-  bool project_state(double* x) override;
+  bool project_state(double* x, bool output = false) override;
   ProjectionWork projection_work() const override { return physical_ ? physical_->work() : ProjectionWork{}; }
 
  private:
@@ -42,7 +43,7 @@ class MracController final : public Controller {
   Eigen::VectorXd theta_hat0_;
   std::unique_ptr<ChainPhysicalProjection> physical_;  // null: theta_hat is the state
   Eigen::VectorXd estimate0_;  // the initial estimate state: theta_hat0, or its physical pi_hat0
-  Eigen::VectorXd inside_;     // the last estimate project_state() left (physical): its fallback point
+  Eigen::VectorXd inside_;     // project_state()'s fallback point: the last step's estimate it left in the set
   Eigen::VectorXd torque_limit_;  // [N m] per joint, 0: none (the actuators' limits, known to the controller)
   static constexpr int kOrder = 3;  // of W_phi, hence of each zeta filter
   int n_ = 0, p_ = 0, e_ = 0;  // joints, parameters, estimate states (p or 11 n)

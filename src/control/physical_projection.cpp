@@ -474,7 +474,7 @@ bool ChainPhysicalProjection::project_once(double* pi_ptr, bool box, const doubl
   const Eigen::Index m = K_.cols();
   Eigen::Map<Eigen::VectorXd> pi(pi_ptr, m);
   rounds_ = factorizations_ = 0;
-  fallback_ = false;
+  fallback_ = in_set_ = false;
   int k = add_cuts(pi_ptr, 0, box);
   if (k == 0) return false;
   origin_ = pi;
@@ -544,7 +544,7 @@ bool ChainPhysicalProjection::project_once(double* pi_ptr, bool box, const doubl
       if (k == first) break;
     }
   }
-  if (!done && inside) bisect(pi_ptr, inside);
+  in_set_ = done || (inside && bisect(pi_ptr, inside));
   return true;
 }
 
@@ -570,11 +570,12 @@ bool ChainPhysicalProjection::in_set(const double* pi) {
 
 // The set is convex and holds inside: the points of the segment inside -> pi in it form an
 // interval from inside, whose end bisection finds.
-void ChainPhysicalProjection::bisect(double* pi_ptr, const double* inside_ptr) {
+bool ChainPhysicalProjection::bisect(double* pi_ptr, const double* inside_ptr) {
   const Eigen::Index m = K_.cols();
   Eigen::Map<Eigen::VectorXd> pi(pi_ptr, m);
   const Eigen::Map<const Eigen::VectorXd> inside(inside_ptr, m);
-  if (in_set(pi_ptr) || !in_set(inside_ptr)) return;
+  if (in_set(pi_ptr)) return true;
+  if (!in_set(inside_ptr)) return false;  // no point of the set to fall back to
   fallback_ = true;
   origin_ = pi;  // the segment's far end (origin_ is free once the rounds are over)
   pi = inside;
@@ -585,6 +586,7 @@ void ChainPhysicalProjection::bisect(double* pi_ptr, const double* inside_ptr) {
     if (in_set(trial_.data())) in = mid, pi = trial_;  // the very point that passed
     else out = mid;
   }
+  return true;  // pi: inside, or a point that passed
 }
 
 PhysicalLift lift_to_physical(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi, const Eigen::VectorXd& theta,

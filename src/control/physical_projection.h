@@ -100,6 +100,9 @@ class ChainPhysicalProjection {
   void set_budget(int rounds, int factorizations);
   int last_rounds() const { return rounds_; }  // the cutting-plane rounds of the last project()
   bool last_fallback() const { return fallback_; }  // the last project() ended by bisection
+  // The last project() that moved pi left it in the set (by its rounds, or by a bisection that
+  // found a point of it); false after one that could not (no point inside, or none of it).
+  bool last_in_set() const { return in_set_; }
   // The floors: body i's lambda_min(J_i) >= body_floor(i) [kg m^2], armature j >= armature_floor(j)
   // [kg m^2]. A body whose nominal pseudo-inertia is not positive definite (a massless link) is
   // not constrained.
@@ -132,7 +135,7 @@ class ChainPhysicalProjection {
   BoundQp cut_qp_;
   int rounds_ = 0, factorizations_ = 0;
   int max_rounds_, max_factorizations_;
-  bool fallback_ = false;
+  bool fallback_ = false, in_set_ = false;
   ProjectionWork work_;
   bool project_once(double* pi, bool box, const double* inside);
   int add_cuts(const double* pi, int k, bool box, bool theta_known = false);  // theta_known: theta_ = K pi
@@ -140,7 +143,7 @@ class ChainPhysicalProjection {
   bool push_body_cut(int k, int c, const Eigen::Vector4d& v);
   void push_box_cut(int k, int code);
   bool in_set(const double* pi);
-  void bisect(double* pi, const double* inside);
+  bool bisect(double* pi, const double* inside);  // true: pi is in the set
 };
 
 // A physical pi with K pi = theta (every body's pseudo-inertia positive definite, every armature

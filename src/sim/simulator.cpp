@@ -219,7 +219,9 @@ class ClosedLoop {
   void set_budget(long budget) { rhs_budget_ = budget; }
   // The controller's projection after a step (Controller::project_state): true when x changed.
   bool projects() const { return !controller_->discrete() && controller_->projects(); }
-  bool project(State& x) { return projects() && controller_->project_state(x.data() + ctrl_offset_); }
+  bool project(State& x, bool output = false) {
+    return projects() && controller_->project_state(x.data() + ctrl_offset_, output);
+  }
 
  private:
   bool is_sample_time(double t) const {
@@ -400,7 +402,7 @@ void integrate_dense_projected(DenseStepper& st, ClosedLoop& loop, State& x, con
     // Outputs inside the step first (they interpolate it), then the projection and restart.
     for (; i < times.size() && at_or_before(times[i], st.current_time()); ++i) {
       st.calc_state(times[i], out);
-      loop.project(out);
+      loop.project(out, true);
       observer(out, times[i]);
     }
     x = st.current_state();

@@ -433,7 +433,9 @@ TEST(ChainPhysicalProjection, ABoxBeyondItsReachByAHairEndsInsideWithoutTheFallb
 
 // The continuous controller's projection (after each integration step) falls back as the
 // discrete one does: with one round allowed, estimates with shrunk bodies end physical, by
-// bisection towards the last physical estimate, which it keeps (pi_hat0 at first).
+// bisection towards the last step's estimate it moved into the set (pi_hat0 at first): on the
+// segment from that point to the round's result. An output's projection (output true: an interpolated
+// state, not the integration's) leaves that point as it was.
 TEST(ChainPhysicalProjection, TheContinuousControllerFallsBackToItsLastPhysicalEstimate) {
   Ur5 arm;
   const MracSpec& spec = arm.design.controller.mrac;
@@ -447,16 +449,41 @@ TEST(ChainPhysicalProjection, TheContinuousControllerFallsBackToItsLastPhysicalE
   controller.initial_state(x.data());
   const int m = brief.num_standard(), n = m / 11;
   double* pi = x.data() + x.size() - m;
+  Eigen::VectorXd last = e.pi_hat0;  // the fallback point the controller should hold
+  long fallbacks = 0;
   for (int trial = 0; trial < 12; ++trial) {
     for (int b = 0; b < n; ++b)
       if (brief.body_constrained(b) && (b + trial) % 3 == 0)
         for (int k = 0; k < 10; ++k) pi[10 * b + k] *= 0.02 + 0.005 * trial;
+    if (trial % 2) {  // an output between steps, itself out of the set: it must not become the point
+      std::vector<double> out = x;
+      double* po = out.data() + out.size() - m;
+      for (int k = 0; k < 10; ++k) po[10 * ((trial + 1) % n) + k] *= 0.03;
+      controller.project_state(out.data(), true);
+    }
+    const Eigen::VectorXd step = Eigen::Map<const Eigen::VectorXd>(pi, m);
+    const long before = controller.projection_work().fallbacks;
     ASSERT_TRUE(controller.project_state(x.data())) << "trial " << trial;
+    const Eigen::VectorXd P = Eigen::Map<const Eigen::VectorXd>(pi, m);
     EXPECT_TRUE(brief.admissible(pi, 1e-9)) << "trial " << trial;  // 1e-9: the box's trigger
+    if (controller.projection_work().fallbacks > before) {
+      ++fallbacks;
+      // The bisection's segment ends at the round's result R (the same projection without a point
+      // inside gives it); P is on it, from the last point (t = 0: no point beyond it passed).
+      ChainPhysicalProjection once = brief;
+      Eigen::VectorXd R = step;
+      once.project(R.data());
+      const Eigen::VectorXd d = R - last, f = P - last;
+      const double t = f.dot(d) / d.squaredNorm();
+      EXPECT_GE(t, 0) << "trial " << trial;
+      EXPECT_LT(t, 1) << "trial " << trial;
+      EXPECT_LE((f - t * d).norm(), 1e-12 * d.norm()) << "trial " << trial << ": not towards the last step's estimate";
+    }
+    last = P;
   }
   // One round is too few for some of these (the fallback test above): they fell back.
-  EXPECT_GT(controller.projection_work().fallbacks, 0);
-  EXPECT_EQ(controller.projection_work().projections, 12);
+  EXPECT_GT(fallbacks, 0);
+  EXPECT_EQ(controller.projection_work().projections, 12 + 6);  // the outputs' too
 }
 
 TEST(ChainPhysicalProjection, LiftsAScaledEstimateAndRefusesOneNoBodiesHave) {

@@ -314,6 +314,7 @@ TEST(Runtime, BadSamplesStatesAndParametersAreRefused) {
   const std::vector<double> q3 = {0.1, 0.2, 0.3}, r2 = {1, 1};
   std::vector<double> u3(3, -7.0), u2(2);
   EXPECT_FALSE(a.step(q3, r2, u2));
+  EXPECT_FALSE(a.step(std::span<const double>(q3.data(), 2), q3, u2));  // r alone of another size
   EXPECT_FALSE(a.step(std::span<const double>(q3.data(), 2), r2, u3));
   EXPECT_EQ(u3, std::vector<double>(3, -7.0));
   const auto q401 = q_of(401);

@@ -332,9 +332,12 @@ TEST(TrajectoryPlayback, HeldAtTheLastPositionAfterTheEnd) {
     });
   };
   EXPECT_EQ(ends_early(simtest::design_from(paper_trajectory_design(dir + "/traj.csv", duration))), 1);
-  const Design one_short = simtest::design_from(paper_trajectory_design(dir + "/traj.csv", T + h));
-  EXPECT_TRUE(std::none_of(one_short.warnings.begin(), one_short.warnings.end(),
-                           [](const std::string& w) { return w.find("samples end at") != std::string::npos; }));
+  const auto any_early = [](const Design& d) {
+    return std::count_if(d.warnings.begin(), d.warnings.end(),
+                         [](const std::string& w) { return w.find("samples end at") != std::string::npos; });
+  };
+  EXPECT_EQ(any_early(simtest::design_from(paper_trajectory_design(dir + "/traj.csv", T + h))), 0);
+  EXPECT_EQ(any_early(simtest::design_from(paper_trajectory_design(dir + "/traj.csv", T + 3 * h))), 1);
   const auto worst = worst_against(r, motions, T - 1e-9);
   const auto t = r.log.column("t");
   for (std::size_t i = 0; i < 2; ++i) {
