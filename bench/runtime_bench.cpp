@@ -17,6 +17,18 @@
 
 namespace {
 
+// A chain's physically consistent projection over the timed steps: its rounds and QP solves per
+// step, and the steps that fell back to bisection (the runtime's counters; none for the two-link
+// arm).
+void count_projection(benchmark::State& state, const mrac::MracRuntime& runtime) {
+  const mrac::ProjectionWork w = runtime.projection_work();
+  if (w.projections == 0) return;
+  const double steps = static_cast<double>(state.iterations());
+  state.counters["rounds_per_step"] = static_cast<double>(w.rounds) / steps;
+  state.counters["qp_solves_per_step"] = static_cast<double>(w.solves) / steps;
+  state.counters["fallbacks"] = static_cast<double>(w.fallbacks);
+}
+
 void step(benchmark::State& state, const char* file) {
   mrac::Design d = mrac::load_design(std::string(MRAC_SOURCE_DIR) + "/data/" + file);
   d.scenario.sampling_period = 1e-3;
@@ -31,6 +43,7 @@ void step(benchmark::State& state, const char* file) {
     benchmark::DoNotOptimize(u[0]);
     ++k;
   }
+  count_projection(state, runtime);
 }
 
 void runtime_step_paper_mrac(benchmark::State& state) { step(state, "paper/mrac.json"); }
@@ -67,6 +80,7 @@ void closed_loop_step(benchmark::State& state, const char* file) {
     benchmark::DoNotOptimize(u[0]);
     if (++k + 1 == rows.size()) k = 0, runtime.reset();
   }
+  count_projection(state, runtime);
 }
 void runtime_step_chain_7joint_closed_loop(benchmark::State& state) {
   closed_loop_step(state, "examples/arms/iiwa7_mrac.json");

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,8 +54,9 @@ class Controller {
   // nothing behind in the controller), and restarts its stepper from a projected state.
   virtual bool projects() const { return false; }
   virtual bool project_state(double*, bool /*output*/ = false) { return false; }
-  // A chain's physically consistent estimate (either form): what its projection did so far.
-  virtual ProjectionWork projection_work() const { return {}; }
+  // A chain's physically consistent estimate (either form): what its projection did so far;
+  // nothing for a controller without one.
+  virtual std::optional<ProjectionWork> projection_work() const { return std::nullopt; }
 };
 
 // Builds the controller a design describes, for the robot model and its true theta.

@@ -39,10 +39,11 @@ class DiscreteMracController final : public Controller {
   void velocity_estimate(const ControlInput& in, const double* x, Eigen::VectorXd& out) const override;
   bool discrete() const override { return true; }
   void update(const ControlInput& in, double* x, Eigen::VectorXd& u) override;
-  // Samples whose physically consistent projection ran out of its work bound and ended by
-  // bisection (ChainPhysicalProjection::project): in the set, not at its nearest point.
-  long projection_fallbacks() const { return projection_work().fallbacks; }
-  ProjectionWork projection_work() const override { return physical_ ? physical_->work() : ProjectionWork{}; }
+  // What the physically consistent projection did; its fallbacks are the samples that ran out of
+  // its work bound and ended by bisection (ChainPhysicalProjection::project).
+  std::optional<ProjectionWork> projection_work() const override {
+    return physical_ ? std::optional(physical_->work()) : std::nullopt;
+  }
 
  private:
   struct Joint {

@@ -34,7 +34,9 @@ class MracController final : public Controller {
   // output's projection leaves that point as it is.
   bool projects() const override { return physical_ != nullptr; }
   bool project_state(double* x, bool output = false) override;
-  ProjectionWork projection_work() const override { return physical_ ? physical_->work() : ProjectionWork{}; }
+  std::optional<ProjectionWork> projection_work() const override {
+    return physical_ ? std::optional(physical_->work()) : std::nullopt;
+  }
 
  private:
   const RobotModel& model_;

@@ -490,7 +490,9 @@ const double* MracRuntime::theta_hat() const noexcept {
   return theta_.data();
 }
 
-long MracRuntime::projection_fallbacks() const noexcept { return controller_->projection_fallbacks(); }
-ProjectionWork MracRuntime::projection_work() const noexcept { return controller_->projection_work(); }
+long MracRuntime::projection_fallbacks() const noexcept { return projection_work().fallbacks; }
+ProjectionWork MracRuntime::projection_work() const noexcept {
+  return controller_->projection_work().value_or(ProjectionWork{});
+}
 
 }  // namespace mrac

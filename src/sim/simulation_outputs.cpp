@@ -65,8 +65,8 @@ nlohmann::json metrics_json(const Design& design, const SimulationResult& r) {
     out["divergence_reason"] = r.divergence_reason;
     out["diverged_state"] = vec(r.diverged_state);
   }
-  if (r.physical_projection) {
-    const ProjectionWork& w = r.projection;
+  if (r.projection) {
+    const ProjectionWork& w = *r.projection;
     const double per = w.projections > 0 ? 1.0 / static_cast<double>(w.projections) : 0.0;
     out["physical_projection"] = {{"projections", w.projections},
                                   {"rounds_per_projection", static_cast<double>(w.rounds) * per},

@@ -738,8 +738,6 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
   result.joints = metrics.finish();
   result.final_theta_hat = th;
   result.rhs_evaluations = loop.rhs_count();
-  result.physical_projection = design.controller.type == "mrac" &&
-                               design.controller.mrac.projection.physically_consistent;
   result.projection = ctrl.projection_work();
   result.output_rows = metrics.count();
   if (result.output_rows == 0) ctrl.theta_hat(loop.controller_state(x), result.final_theta_hat);

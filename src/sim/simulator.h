@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,9 +45,8 @@ struct SimulationResult {
   std::size_t output_rows = 0;
   std::vector<std::string> warnings;  // from simulate_into: the design's, then the run's (torque demand beyond a limit, saturation)
   // A chain's physically consistent estimate: what its projection did (the controller's own
-  // counters); the rest: nothing projected that way.
-  bool physical_projection = false;
-  ProjectionWork projection;
+  // counters); none for the rest.
+  std::optional<ProjectionWork> projection;
 };
 
 // Receives one log row at each output time; columns as log_columns().

@@ -389,7 +389,7 @@ TEST(ChainPhysicalProjection, RunningOutOfWorkKeepsThePointInTheSetByBisection) 
 // far below their floors: the hair is far below the multipliers' tolerance (relative to the
 // largest violation), so a cut on the reach's plane itself was left unmet: the result stayed
 // beyond the reach (here within the trigger; beyond it, the rounds ended outside the set and fell
-// back to bisection: 19 of the 5000 samples of bench runtime_step_chain_7joint). The box's cut
+// back to bisection, on samples of bench runtime_step_chain_7joint). The box's cut
 // lies inside its reach by the bodies' slack, 1e-6 of delta, which the QP does meet.
 TEST(ChainPhysicalProjection, ABoxBeyondItsReachByAHairEndsInsideWithoutTheFallback) {
   Ur5 arm;
@@ -462,11 +462,11 @@ TEST(ChainPhysicalProjection, TheContinuousControllerFallsBackToItsLastPhysicalE
       controller.project_state(out.data(), true);
     }
     const Eigen::VectorXd step = Eigen::Map<const Eigen::VectorXd>(pi, m);
-    const long before = controller.projection_work().fallbacks;
+    const long before = controller.projection_work()->fallbacks;
     ASSERT_TRUE(controller.project_state(x.data())) << "trial " << trial;
     const Eigen::VectorXd P = Eigen::Map<const Eigen::VectorXd>(pi, m);
     EXPECT_TRUE(brief.admissible(pi, 1e-9)) << "trial " << trial;  // 1e-9: the box's trigger
-    if (controller.projection_work().fallbacks > before) {
+    if (controller.projection_work()->fallbacks > before) {
       ++fallbacks;
       // The bisection's segment ends at the round's result R (the same projection without a point
       // inside gives it); P is on it, from the last point (t = 0: no point beyond it passed).
@@ -483,7 +483,7 @@ TEST(ChainPhysicalProjection, TheContinuousControllerFallsBackToItsLastPhysicalE
   }
   // One round is too few for some of these (the fallback test above): they fell back.
   EXPECT_GT(fallbacks, 0);
-  EXPECT_EQ(controller.projection_work().projections, 12 + 6);  // the outputs' too
+  EXPECT_EQ(controller.projection_work()->projections, 12 + 6);  // the outputs' too
 }
 
 TEST(ChainPhysicalProjection, LiftsAScaledEstimateAndRefusesOneNoBodiesHave) {
@@ -571,8 +571,8 @@ TEST(ChainPhysicalProjection, TheRunsMetricsSayWhatTheProjectionDid) {
     const Design d = parse_design(j.dump(), "ur5.json");
     const SimulationResult r = simulate(d);
     ASSERT_FALSE(r.diverged);
-    ASSERT_TRUE(r.physical_projection);
-    const ProjectionWork& w = r.projection;
+    ASSERT_TRUE(r.projection.has_value());
+    const ProjectionWork& w = *r.projection;
     std::printf("%s: %ld projections, %.3g rounds and %.3g QP solves each, at most %d rounds, %ld fallbacks\n",
                 discrete ? "discrete" : "continuous", w.projections,
                 static_cast<double>(w.rounds) / static_cast<double>(w.projections),
@@ -599,7 +599,7 @@ TEST(ChainPhysicalProjection, TheRunsMetricsSayWhatTheProjectionDid) {
   paper["scenario"]["duration"] = 0.2;
   const Design closed_form = parse_design(paper.dump(), "mrac.json");
   const SimulationResult none = simulate(closed_form);
-  EXPECT_FALSE(none.physical_projection);
+  EXPECT_FALSE(none.projection.has_value());
   EXPECT_TRUE(Json::parse(metrics_to_json(closed_form, none)).at("physical_projection").is_null());
 }
 
