@@ -212,6 +212,8 @@ class ClosedLoop {
   const ControlInput& input() const { return in_; }
   // The torque computed from the latest sample [N m] (applied from then, or after the delay).
   const Eigen::VectorXd& computed_torque() const { return u_computed_; }
+  // q as the controller measured it at the latest sample (noise and quantization in) [rad].
+  const Eigen::VectorXd& measured_position() const { return y_held_; }
   // The controller's state: inside the integrated state x, or a discrete controller's own.
   const double* controller_state(const State& x) const {
     return controller_->discrete() ? discrete_state_.data() : x.data() + ctrl_offset_;
@@ -521,6 +523,8 @@ std::vector<std::string> log_columns(const Design& d) {
   const int n = d.robot.joints;
   for (const char* name : {"r", "q", "qdot", "q_ref", "e", "u", "qhat_dot"})
     for (int i = 1; i <= n; ++i) c.push_back(name + std::to_string(i));
+  if (d.scenario.sampling_period > 0)  // what the controller measured: replays the run on the runtime
+    for (int i = 1; i <= n; ++i) c.push_back("q_sampled" + std::to_string(i));
   for (Eigen::Index j = 1; j <= d.robot.theta.size(); ++j) c.push_back("theta_hat" + std::to_string(j));
   if (d.scenario.log_noise_q > 0 || d.scenario.log_noise_u > 0)
     for (const char* name : {"q_meas", "u_meas"})
@@ -659,6 +663,8 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     for (int i = 0; i < n; ++i) row[c++] = e[i];
     for (int i = 0; i < n; ++i) row[c++] = u[i];
     for (int i = 0; i < n; ++i) row[c++] = vel[i];
+    if (s.sampling_period > 0)
+      for (int i = 0; i < n; ++i) row[c++] = loop.measured_position()[i];
     for (Eigen::Index j = 0; j < th.size(); ++j) row[c++] = th[j];
     if (log_noise) {
       for (int i = 0; i < n; ++i) row[c++] = xs[static_cast<std::size_t>(i)] + (s.log_noise_q > 0 ? q_noise(log_rng) : 0.0);

@@ -52,8 +52,10 @@ struct SimulationResult {
 // Receives one log row at each output time; columns as log_columns().
 using LogSink = std::function<void(const std::vector<double>&)>;
 
-// Column names: t, r<i>, q<i>, qdot<i>, q_ref<i>, e<i>, u<i>, qhat_dot<i>, theta_hat<j>, and
-// with scenario.log_noise q_meas<i>, u_meas<i> (q and u plus seeded Gaussian noise).
+// Column names: t, r<i>, q<i>, qdot<i>, q_ref<i>, e<i>, u<i>, qhat_dot<i>, in a sampled run
+// q_sampled<i> (the latest sample's q as the controller measured it: noise and quantization in,
+// the input that replays the run on the runtime), theta_hat<j>; with scenario.log_noise q_meas<i>,
+// u_meas<i> (q and u plus seeded Gaussian noise); with a computation delay u_computed<i>.
 std::vector<std::string> log_columns(const Design& design);
 
 // Runs the design's scenario. Throws InputError on an invalid design; a numerical divergence

@@ -83,6 +83,51 @@ TEST(Runtime, GivesTheTorquesOfSimulateUnderSaturationWithTheRemedy) {
   expect_same_torques("data/examples/saturation/arm_4kg_step_applied.json", "tustin");
 }
 
+// A noisy, quantized sampled run (the encoder and noise of data/paper/tune.json) replayed from its
+// log: the q_sampled columns are what the controller measured, so the runtime fed them gives the
+// logged torques; fed the plant's q instead it does not (the noise is 1e-4 rad, the quantum
+// 7.67e-4 rad: torques off by far more than kSameTorque), so the test can tell the columns apart.
+TEST(Runtime, ReplaysANoisyQuantizedRunFromItsSampledColumns) {
+  Json j = Json::parse(read_text(source_path("data/paper/mrac.json")));
+  j["scenario"]["sampling_period"] = 1e-3;
+  j["scenario"]["output_interval"] = 1e-3;
+  j["scenario"]["discretization"] = "zoh";
+  j["scenario"]["duration"] = 3.0;
+  j["scenario"]["quantization"] = {7.67e-4, 7.67e-4};
+  j["scenario"]["position_noise"] = {{"std", {1e-4, 1e-4}}, {"seed", 7}};
+  const Design d = parse_design(j.dump(), "noisy.json");
+  const std::vector<std::string> columns = log_columns(d);
+  const auto at = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+  };
+  ASSERT_LT(at("q_sampled2"), columns.size());
+  std::vector<std::vector<double>> rows;
+  ASSERT_FALSE(simulate(d, [&](const std::vector<double>& row) { rows.push_back(row); }).diverged);
+  const auto replay = [&](const std::string& q_column) {
+    MracRuntime runtime = exported_runtime(d, "runtime_noisy");
+    const std::size_t q1 = at(q_column + "1"), q2 = at(q_column + "2"), r1 = at("r1"), u1 = at("u1"), u2 = at("u2");
+    double worst = 0, u[2];
+    for (std::size_t k = 0; k + 1 < rows.size(); ++k) {
+      const double q[2] = {rows[k][q1], rows[k][q2]};
+      runtime.step(q, &rows[k][r1], u);
+      worst = std::max({worst, std::abs(u[0] - rows[k][u1]), std::abs(u[1] - rows[k][u2])});
+    }
+    return worst;
+  };
+  const double from_samples = replay("q_sampled"), from_plant = replay("q");
+  std::printf("noisy, quantized run: worst |u_runtime - u_simulate| from q_sampled %.3g N m, from q %.3g N m\n",
+              from_samples, from_plant);
+  EXPECT_LE(from_samples, kSameTorque);
+  EXPECT_GT(from_plant, 1e-6);
+  int off_grid = 0;  // every sample is a whole number of quanta
+  for (const auto& row : rows)
+    for (const std::size_t c : {at("q_sampled1"), at("q_sampled2")}) {
+      const double steps = row[c] / 7.67e-4;
+      off_grid += std::abs(steps - std::round(steps)) > 1e-9;
+    }
+  EXPECT_EQ(off_grid, 0);
+}
+
 // A serial chain: the 6-joint UR5-like arm with its physically consistent estimate (the default),
 // 2 s at 1 kHz; and the paper's run on the paper's arm as a URDF chain, where the projection acts.
 Design sampled_chain(Json j, double duration) {
