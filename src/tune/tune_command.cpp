@@ -88,6 +88,15 @@ PlotSpec cost_history_plot(const OptimizationResult& opt) {
   return p;
 }
 
+// The design's warnings first (as metrics.json's), then those checking the tune section and its
+// scenarios gave, each once.
+Json report_warnings(const std::vector<std::string>& design, const std::vector<std::string>& setup) {
+  std::vector<std::string> all = design;
+  for (const std::string& w : setup)
+    if (std::find(all.begin(), all.end(), w) == all.end()) all.push_back(w);
+  return all;
+}
+
 void write_error_log(const Design& d, const std::filesystem::path& file) {
   CsvWriter w(file.string(), log_columns(d));
   simulate(d, [&](const std::vector<double>& row) { w.row(row.data(), row.size()); });
@@ -98,7 +107,15 @@ void write_error_log(const Design& d, const std::filesystem::path& file) {
 
 TuneSummary run_tune_command(const std::string& design_path, const std::string& out_dir, bool quiet) {
   const Design design = load_design(design_path);
-  const TuneProblem problem(design, parse_tune_spec(design.tune_json, design.source));
+  // What checking the scenarios warned (a patched scenario's design, a patch that overrides a
+  // variable), for report.json beside the design's own: stderr alone would hold it otherwise.
+  std::vector<std::string> setup_warnings;
+  const TuneProblem problem = [&] {
+    const WarningRecorder recorder;
+    TuneProblem p(design, parse_tune_spec(design.tune_json, design.source));
+    setup_warnings = recorder.texts();
+    return p;
+  }();
   const TuneSpec& spec = problem.spec();
   const auto t0 = std::chrono::steady_clock::now();
 
@@ -178,7 +195,7 @@ TuneSummary run_tune_command(const std::string& design_path, const std::string& 
                  {"held_out_final_cost", held_after.cost},
                  {"variables", vars},
                  {"flags", flags},
-                 {"warnings", design.warnings},  // what reading the design warned (as metrics.json's)
+                 {"warnings", report_warnings(design.warnings, setup_warnings)},
                  {"tuning_scenarios", {{"before", metrics_json(before)}, {"after", metrics_json(after)}}},
                  {"held_out_scenarios", {{"before", metrics_json(held_before)}, {"after", metrics_json(held_after)}}}};
   std::ofstream(dir.file("report.json")) << report.dump(2) << "\n";

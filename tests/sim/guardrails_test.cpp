@@ -302,6 +302,42 @@ TEST(TuneFlags, ReportsABrokenConstraintAndADivergedScenario) {
   EXPECT_NE(report["warnings"][0].get<std::string>().find("robot.q1_offset"), std::string::npos) << report["warnings"];
 }
 
+// What checking the scenarios warns goes to report.json too, after the design's own: here a
+// patch that sets what a variable tunes, and a patched scenario whose design warns (a reference
+// amplitude of 12 rad: degrees?), each once although every evaluation parses the scenario again.
+TEST(TuneFlags, ReportsTheWarningsOfItsScenariosBesideTheDesigns) {
+  const std::string dir = temp_dir("tune_scenario_warnings");
+  const std::string spec = R"({"robot": {"model": "two_link_planar", "physical": {"masses": [3, 2], "lengths": [0.5, 0.4]},
+      "q1_offset": 10.995574287564276},
+    "reference_model": {"natural_frequency": 6, "damping": 1},
+    "controller": {"type": "mrac", "lambda": 10, "observer": {"bandwidth": 150, "damping": 1}, "gamma": 0.01,
+      "projection": {"bounds_scale": [0.5, 1.5], "delta": 0.05}},
+    "scenario": {"duration": 0.3, "reference": {"type": "step", "amplitude": 0.5, "time": 0.1}, "theta_hat0_scale": 0.8},
+    "tune": {"variables": [{"name": "scale", "path": "scenario.theta_hat0_scale", "lower": 0.7, "upper": 0.9}],
+      "cost": {"ise": 1},
+      "scenarios": [{"name": "nominal"}, {"name": "fixed", "patch": {"theta_hat0_scale": 0.75}},
+                    {"name": "large", "patch": {"reference": {"amplitude": 12}}}],
+      "global": {"algorithm": "GN_ISRES", "max_evaluations": 3}, "local": {"algorithm": "LN_COBYLA", "max_evaluations": 3},
+      "seed": 1}})";
+  write_text(dir + "/design.json", spec);
+  const CommandResult r = run_mrac("tune " + dir + "/design.json --out " + dir + "/out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json report = Json::parse(read_text(dir + "/out/report.json"));
+  const Json& w = report.at("warnings");
+  ASSERT_EQ(w.size(), 3u) << w.dump(1);
+  EXPECT_NE(w[0].get<std::string>().find("robot.q1_offset"), std::string::npos) << w.dump(1);
+  EXPECT_NE(w[1].get<std::string>().find("tune scenario \"fixed\": its patch sets scenario.theta_hat0_scale"),
+            std::string::npos)
+      << w.dump(1);
+  EXPECT_NE(w[2].get<std::string>().find("scenario.reference = 12 rad"), std::string::npos) << w.dump(1);
+  for (const auto& text : w) {  // each printed once too
+    const std::string line = "mrac: warning: " + text.get<std::string>();
+    const std::size_t first = r.err.find(line);
+    EXPECT_NE(first, std::string::npos) << line << "\n" << r.err;
+    EXPECT_EQ(r.err.find(line, first + 1), std::string::npos) << line << "\n" << r.err;
+  }
+}
+
 // ---- the design file ------------------------------------------------------------------------
 
 TEST(TorqueLimit, NullMeansNoLimitForThatJointAndTheEffectiveDesignReloads) {
