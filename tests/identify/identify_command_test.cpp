@@ -105,6 +105,44 @@ TEST(IdentifyCommand, WithoutGnuplotWritesTheDataAndSaysSo) {
   EXPECT_FALSE(fs::exists(dir + "/out/fit_0_arm.png"));
 }
 
+// stderr: the design's warnings as it was read ("mrac: warning:"), then identify's own, each
+// once, with the command's prefix; identified.json lists both, the design's first. Here the
+// model has no friction while the comparison gives some: one warning per joint.
+TEST(IdentifyCommand, PrintsItsOwnWarningsOnceAfterTheDesigns) {
+  const std::string dir = temp_dir("identify_command_warnings");
+  SyntheticArm arm;
+  SyntheticOptions o;
+  o.duration = 4;
+  o.derivatives = false;
+  write_synthetic_log(dir + "/arm.csv", arm, o);
+  write_synthetic_log(dir + "/val.csv", arm, o);
+  std::string b = body(false);
+  b.replace(b.find(R"("friction")"), b.find(R"("compare")") - b.find(R"("friction")"), "");
+  std::string design = synthetic_design(arm.theta, b);
+  design.replace(design.find(R"("gravity": 9.81)"), 15, R"("gravity": 9.81, "q1_offset": 12.566370614359172)");
+  write_text(dir + "/design.json", design);
+  const CommandResult r = run_mrac("identify " + dir + "/design.json --out " + dir + "/out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto count = [&](const std::string& text) {
+    int found = 0;
+    for (std::size_t at = r.err.find(text); at != std::string::npos; at = r.err.find(text, at + 1)) ++found;
+    return found;
+  };
+  EXPECT_EQ(count("mrac: warning: robot.q1_offset"), 1) << r.err;
+  EXPECT_EQ(count("robot.q1_offset"), 1) << r.err;  // not again as identify's
+  for (const char* joint : {"1", "2"})
+    EXPECT_EQ(count(std::string("mrac identify: warning: comparison \"truth\": a friction or armature value of joint ") +
+                    joint + " is ignored"),
+              1)
+        << r.err;
+  const auto j = nlohmann::json::parse(read_text(dir + "/out/identified.json"));
+  ASSERT_GE(j.at("warnings").size(), 3u) << j["warnings"];
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("robot.q1_offset"), std::string::npos) << j["warnings"];
+  int listed = 0;
+  for (const auto& w : j["warnings"]) listed += w.get<std::string>().find("comparison \"truth\"") != std::string::npos;
+  EXPECT_EQ(listed, 2) << j["warnings"];
+}
+
 // A bad design leaves the previous result untouched and no staging folder behind.
 TEST(IdentifyCommand, BadInputWritesNothing) {
   const std::string dir = temp_dir("identify_command_bad");
