@@ -82,15 +82,21 @@ TEST(IdentifyCommand, WritesIdentifiedJsonReportFitAndPlots) {
   }
 }
 
-// Without gnuplot on PATH: a note on stderr, the data still written, no plots.
-TEST(IdentifyCommand, WithoutGnuplotWritesTheDataAndSaysSo) {
-  const std::string dir = temp_dir("identify_command_nognuplot");
+// 4 s of the default synthetic arm, without derivatives, as DIR/arm.csv and DIR/val.csv.
+SyntheticArm write_short_logs(const std::string& dir) {
   SyntheticArm arm;
   SyntheticOptions o;
   o.duration = 4;
   o.derivatives = false;
   write_synthetic_log(dir + "/arm.csv", arm, o);
   write_synthetic_log(dir + "/val.csv", arm, o);
+  return arm;
+}
+
+// Without gnuplot on PATH: a note on stderr, the data still written, no plots.
+TEST(IdentifyCommand, WithoutGnuplotWritesTheDataAndSaysSo) {
+  const std::string dir = temp_dir("identify_command_nognuplot");
+  const SyntheticArm arm = write_short_logs(dir);
   write_text(dir + "/design.json", synthetic_design(arm.theta, body(true)));
   const std::string saved = std::getenv("PATH") ? std::getenv("PATH") : "";
   ::setenv("PATH", (dir + "/no-such-bin").c_str(), 1);
@@ -110,12 +116,7 @@ TEST(IdentifyCommand, WithoutGnuplotWritesTheDataAndSaysSo) {
 // model has no friction while the comparison gives some: one warning per joint.
 TEST(IdentifyCommand, PrintsItsOwnWarningsOnceAfterTheDesigns) {
   const std::string dir = temp_dir("identify_command_warnings");
-  SyntheticArm arm;
-  SyntheticOptions o;
-  o.duration = 4;
-  o.derivatives = false;
-  write_synthetic_log(dir + "/arm.csv", arm, o);
-  write_synthetic_log(dir + "/val.csv", arm, o);
+  const SyntheticArm arm = write_short_logs(dir);
   std::string b = body(false);
   b.replace(b.find(R"("friction")"), b.find(R"("compare")") - b.find(R"("friction")"), "");
   std::string design = synthetic_design(arm.theta, b);

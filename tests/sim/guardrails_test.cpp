@@ -268,24 +268,29 @@ TEST(TuneFlags, ReportsThatTheBestDesignSaturatesAndAVariableOnItsBound) {
   EXPECT_GT(share, 0.5);
 }
 
-// A constraint no design meets, and a tuning scenario the tuned design diverges in, are
-// flagged: the cost (a penalty) alone hid both, and the run said only "cost x -> x".
-TEST(TuneFlags, ReportsABrokenConstraintAndADivergedScenario) {
-  const std::string dir = temp_dir("tune_flags_constraint");
-  // q1_offset -pi/2 + 4 pi: hanging down as ever, with the design's warning (beyond one turn:
-  // degrees?), which report.json lists as metrics.json does.
-  const std::string spec = R"({"robot": {"model": "two_link_planar", "physical": {"masses": [3, 2], "lengths": [0.5, 0.4]},
+// A tuning design of a 2-link arm with q1_offset -pi/2 + 4 pi: hanging down as ever, with the
+// design's warning (beyond one turn: degrees?), which report.json lists as metrics.json does.
+// `rest`: the scenario's and tune's sections after "scenario": {.
+std::string tune_design(const std::string& rest) {
+  return R"({"robot": {"model": "two_link_planar", "physical": {"masses": [3, 2], "lengths": [0.5, 0.4]},
       "q1_offset": 10.995574287564276},
     "reference_model": {"natural_frequency": 6, "damping": 1},
     "controller": {"type": "mrac", "lambda": 10, "observer": {"bandwidth": 150, "damping": 1}, "gamma": 0.01,
       "projection": {"bounds_scale": [0.5, 1.5], "delta": 0.05}},
-    "scenario": {"duration": 1, "reference": {"type": "step", "amplitude": 0.5, "time": 0.2}, "theta_hat0_scale": 0.8,
+    "scenario": {)" + rest;
+}
+
+// A constraint no design meets, and a tuning scenario the tuned design diverges in, are
+// flagged: the cost (a penalty) alone hid both, and the run said only "cost x -> x".
+TEST(TuneFlags, ReportsABrokenConstraintAndADivergedScenario) {
+  const std::string dir = temp_dir("tune_flags_constraint");
+  const std::string spec = tune_design(R"("duration": 1, "reference": {"type": "step", "amplitude": 0.5, "time": 0.2}, "theta_hat0_scale": 0.8,
       "sampling_period": 0.001, "discretization": "zoh", "integrator": {"method": "rk4", "dt": 0.001}},
     "tune": {"variables": [{"name": "gamma", "path": "controller.gamma", "lower": 0.001, "upper": 0.01, "log": true}],
       "cost": {"ise": 1, "divergence_penalty": 1000},
       "scenarios": [{"name": "nominal"}, {"name": "tight", "patch": {"divergence_bound": 0.01}}],
       "global": {"algorithm": "GN_ISRES", "max_evaluations": 6}, "local": {"algorithm": "LN_COBYLA", "max_evaluations": 6},
-      "seed": 1, "constraints": [{"metric": "max_abs_torque", "max": 1}]}})";
+      "seed": 1, "constraints": [{"metric": "max_abs_torque", "max": 1}]}})");
   write_text(dir + "/design.json", spec);
   const CommandResult r = run_mrac("tune " + dir + "/design.json --out " + dir + "/out");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -307,18 +312,13 @@ TEST(TuneFlags, ReportsABrokenConstraintAndADivergedScenario) {
 // amplitude of 12 rad: degrees?), each once although every evaluation parses the scenario again.
 TEST(TuneFlags, ReportsTheWarningsOfItsScenariosBesideTheDesigns) {
   const std::string dir = temp_dir("tune_scenario_warnings");
-  const std::string spec = R"({"robot": {"model": "two_link_planar", "physical": {"masses": [3, 2], "lengths": [0.5, 0.4]},
-      "q1_offset": 10.995574287564276},
-    "reference_model": {"natural_frequency": 6, "damping": 1},
-    "controller": {"type": "mrac", "lambda": 10, "observer": {"bandwidth": 150, "damping": 1}, "gamma": 0.01,
-      "projection": {"bounds_scale": [0.5, 1.5], "delta": 0.05}},
-    "scenario": {"duration": 0.3, "reference": {"type": "step", "amplitude": 0.5, "time": 0.1}, "theta_hat0_scale": 0.8},
+  const std::string spec = tune_design(R"("duration": 0.3, "reference": {"type": "step", "amplitude": 0.5, "time": 0.1}, "theta_hat0_scale": 0.8},
     "tune": {"variables": [{"name": "scale", "path": "scenario.theta_hat0_scale", "lower": 0.7, "upper": 0.9}],
       "cost": {"ise": 1},
       "scenarios": [{"name": "nominal"}, {"name": "fixed", "patch": {"theta_hat0_scale": 0.75}},
                     {"name": "large", "patch": {"reference": {"amplitude": 12}}}],
       "global": {"algorithm": "GN_ISRES", "max_evaluations": 3}, "local": {"algorithm": "LN_COBYLA", "max_evaluations": 3},
-      "seed": 1}})";
+      "seed": 1}})");
   write_text(dir + "/design.json", spec);
   const CommandResult r = run_mrac("tune " + dir + "/design.json --out " + dir + "/out");
   ASSERT_EQ(r.status, 0) << r.err;
