@@ -32,6 +32,13 @@ ChainDescription read_urdf(const Node& node, const Eigen::Vector3d& gravity, con
   options.tip_link = r.string("tip_link");
   options.gravity = gravity;
   if (auto a = r.find("allow_nonphysical_inertia")) options.allow_nonphysical_inertia = a->boolean();
+  options.locked_where = r.child_path("locked_joints");  // also in a refusal's hint to lock a joint
+  if (auto locked = r.find("locked_joints")) {  // {"joint name": position [rad or m], ...}
+    require(locked->json().is_object(), locked->path(), "must be an object of joint names and positions (got " +
+                                                            locked->type_name() + ")");
+    for (const auto& [name, value] : locked->json().items())
+      options.locked[name] = Node(value, locked->path() + "." + name).number();
+  }
   r.finish();
   // The effective design names the file absolutely, so that it loads from any output folder.
   if (Json* twin = node.twin()) (*twin)["file"] = std::filesystem::absolute(file).lexically_normal().string();

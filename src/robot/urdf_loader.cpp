@@ -15,6 +15,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <string_view>
 
@@ -354,10 +355,13 @@ class Extractor {
       : model_(model), source_(source), options_(options) {}
 
   UrdfChain run() {
+    resolve_locks();
     const std::vector<urdf::JointConstSharedPtr> path = path_to_tip();
     std::vector<std::size_t> moving;
-    for (std::size_t k = 0; k < path.size(); ++k)
-      if (is_moving(path[k]->type)) moving.push_back(k);
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      met_.insert(path[k]->name);
+      if (moves(*path[k])) moving.push_back(k);
+    }
     if (moving.empty())
       fail(link_where(source_, options_.tip_link),
            "no moving joint between base link '" + options_.base_link + "' and this tip link");
@@ -384,6 +388,11 @@ class Extractor {
     }
     chain.tip_R = before.R;
     chain.tip_p = before.p;
+    for (const auto& [name, position] : options_.locked)
+      if (!met_.count(name))
+        fail(options_.locked_where + "." + name,
+             joint_where(source_, name) + " is neither between base link '" + options_.base_link +
+                 "' and tip link '" + options_.tip_link + "' nor on the bodies they move: locking it changes nothing");
     result.warnings = std::move(warnings_);
     return result;
   }
@@ -417,10 +426,67 @@ class Extractor {
     return path;
   }
 
-  static Pose fixed_transform(const std::vector<urdf::JointConstSharedPtr>& path, std::size_t from, std::size_t to) {
+  Pose fixed_transform(const std::vector<urdf::JointConstSharedPtr>& path, std::size_t from, std::size_t to) const {
     Pose pose;
-    for (std::size_t k = from; k < to; ++k) pose = pose * to_pose(path[k]->parent_to_joint_origin_transform);
+    for (std::size_t k = from; k < to; ++k) pose = pose * fixed_pose(*path[k]);
     return pose;
+  }
+
+  bool moves(const urdf::Joint& j) const { return is_moving(j.type) && !position_.count(j.name); }
+
+  // A fixed joint's transform, parent link to child link: its origin, then a locked joint's motion.
+  Pose fixed_pose(const urdf::Joint& j) const {
+    Pose pose = to_pose(j.parent_to_joint_origin_transform);
+    const auto at = position_.find(j.name);
+    if (at == position_.end()) return pose;
+    const Eigen::Vector3d axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z).normalized();
+    Pose motion;
+    if (j.type == urdf::Joint::PRISMATIC) motion.p = at->second * axis;
+    else motion.R = Eigen::AngleAxisd(at->second, axis).toRotationMatrix();
+    return pose * motion;
+  }
+
+  // The locks given, checked, and the mimic joints that follow a locked leader.
+  void resolve_locks() {
+    for (const auto& [name, position] : options_.locked) {
+      const std::string where = options_.locked_where + "." + name;
+      const urdf::JointConstSharedPtr j = model_.getJoint(name);
+      if (!j) fail(where, "names no joint of " + source_ + known_joints());
+      check_lock(*j, position, where);
+      position_[name] = position;
+    }
+    for (const auto& [name, j] : model_.joints_) {
+      if (!j->mimic || position_.count(name)) continue;
+      const auto leader = options_.locked.find(j->mimic->joint_name);
+      if (leader == options_.locked.end()) continue;
+      const double position = j->mimic->multiplier * leader->second + j->mimic->offset;
+      check_lock(*j, position,
+                 options_.locked_where + "." + leader->first + " (joint '" + name + "' mimics it: " +
+                     format_number(j->mimic->multiplier) + " x " + format_number(leader->second) + " + " +
+                     format_number(j->mimic->offset) + ")");
+      position_[name] = position;
+    }
+  }
+
+  void check_lock(const urdf::Joint& j, double position, const std::string& where) const {
+    if (!is_moving(j.type))
+      fail(where, joint_where(source_, j.name) + " is " + (j.type == urdf::Joint::FIXED ? "fixed" : type_name(j.type)) +
+                      ": only a revolute, continuous or prismatic joint can be locked");
+    if (!std::isfinite(position)) fail(where, "must be a finite position (got " + format_number(position) + ")");
+    if (!j.axis.x && !j.axis.y && !j.axis.z) fail(where, joint_where(source_, j.name) + " has a zero axis");
+    if (j.type != urdf::Joint::CONTINUOUS && j.limits && j.limits->lower <= j.limits->upper &&
+        (position < j.limits->lower || position > j.limits->upper))
+      fail(where, format_number(position) + (j.type == urdf::Joint::PRISMATIC ? " m" : " rad") + " is outside " +
+                      joint_where(source_, j.name) + "'s limits [" + format_number(j.limits->lower) + ", " +
+                      format_number(j.limits->upper) + "]");
+  }
+
+  std::string known_joints() const {
+    std::string names;
+    int listed = 0;
+    for (const auto& [name, j] : model_.joints_)
+      if (is_moving(j->type) && listed++ < 12) names += (names.empty() ? "" : ", ") + name;
+    return names.empty() ? " (it has no movable joint)" : " (its movable joints: " + names + (listed > 12 ? ", ..." : "") + ")";
   }
 
   Body collect_body(const urdf::Joint& joint, const urdf::Joint* next) {
@@ -445,15 +511,23 @@ class Extractor {
     add_inertial(link, pose, moved_link, body);
     for (const urdf::JointSharedPtr& child : link.child_joints) {
       if (child.get() == next) continue;
-      if (child->type != urdf::Joint::FIXED) refuse_branch(*child, link);
-      add_link(*model_.getLink(child->child_link_name), pose * to_pose(child->parent_to_joint_origin_transform),
-               next, false, body);
+      met_.insert(child->name);
+      if (moves(*child)) refuse_branch(*child, link);
+      add_link(*model_.getLink(child->child_link_name), pose * fixed_pose(*child), next, false, body);
     }
   }
 
-  // A fixed link with an all-zero <inertial> is a massless frame (tool0, flange), as if it had none.
+  // A fixed link with an all-zero <inertial> is a massless frame (tool0, flange), as if it had
+  // none; one of zero mass with an inertia too (a simulator's placeholder, 0.1 kg m^2 on a frame)
+  // is one as well, said: a body without mass has no rotational inertia.
   void add_inertial(const urdf::Link& link, const Pose& pose, bool moved_link, Body& body) {
     if (!link.inertial || (!moved_link && all_zero(*link.inertial))) return;
+    if (!moved_link && link.inertial->mass == 0) {
+      warnings_.push_back(link_where(source_, link.name) +
+                          ": mass 0 with a non-zero inertia (a body without mass has none): taken as a massless frame, "
+                          "its inertia ignored");
+      return;
+    }
     const BodyInertia part = link_inertia(*link.inertial, pose);
     if (const std::string why = physical_inertia_violation(part, kInertiaTolerance); !why.empty()) {
       if (!options_.allow_nonphysical_inertia) fail(link_where(source_, link.name), why);
@@ -469,9 +543,18 @@ class Extractor {
       fail(joint_where(source_, joint.name),
            "continues past the tip link '" + options_.tip_link + "'" +
                (at.name == options_.tip_link ? "" : " (from link '" + at.name + "', fixed to it)") +
-               ": the bodies it moves would be ignored (the tip must end the chain)");
+               ": the bodies it moves would be ignored (the tip must end the chain); to carry them as a rigid "
+               "load, lock the joint at a position: " + lock_hint(joint));
     fail(joint_where(source_, joint.name),
-         "branches off the chain at link '" + at.name + "': only serial chains are supported");
+         "branches off the chain at link '" + at.name + "': only serial chains are supported; to carry its bodies "
+         "as a rigid load, lock the joint at a position: " + lock_hint(joint));
+  }
+
+  std::string lock_hint(const urdf::Joint& joint) const {
+    const double at = joint.limits && joint.limits->lower <= 0 && joint.limits->upper >= 0 ? 0.0
+                      : joint.limits ? joint.limits->lower : 0.0;
+    return options_.locked_where + " {\"" + joint.name + "\": " + format_number(at) + "}" +
+           (joint.type == urdf::Joint::PRISMATIC ? " [m]" : " [rad]");
   }
 
   bool past_tip(const urdf::Link& link) const {
@@ -484,6 +567,8 @@ class Extractor {
   const std::string& source_;
   const UrdfOptions& options_;
   std::vector<std::string> warnings_;
+  std::map<std::string, double> position_;  // every locked joint's position, mimic followers too
+  std::set<std::string> met_;               // the joints of the path and of the bodies it moves
 };
 
 }  // namespace

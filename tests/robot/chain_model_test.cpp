@@ -266,6 +266,28 @@ TEST(ChainDesign, TheEffectiveDesignReproducesTheRun) {
   EXPECT_EQ(rows_a, rows_b);
 }
 
+// robot.urdf.locked_joints in a design: the slide held at 0.05 m leaves the turret and the
+// wrist, the joints' units follow them, and the effective design keeps the lock (it reloads to
+// the same chain: the same base parameters).
+TEST(ChainDesign, ALockedJointLeavesTheChainAndTheEffectiveDesignKeepsIt) {
+  const std::string urdf = testing::source_path("tests/data/urdf/prismatic_fixed.urdf");
+  const Design d = parse_design(R"({"robot": {"urdf": {"file": ")" + urdf + R"(", "base_link": "base_link",
+      "tip_link": "tool_tip", "locked_joints": {"slide": 0.05}}}})", "locked.json");
+  ASSERT_EQ(d.robot.joints, 2);
+  const auto& joints = d.robot.chain->description().joints;
+  EXPECT_EQ(joints[0].name, "turret");
+  EXPECT_EQ(joints[1].name, "wrist");
+  EXPECT_EQ(position_unit(d, 1), "rad");
+  const auto effective = nlohmann::json::parse(d.effective_json);
+  EXPECT_EQ(effective["robot"]["urdf"]["locked_joints"], nlohmann::json({{"slide", 0.05}}));
+  const Design again = parse_design(d.effective_json, "/elsewhere/config.json", "/elsewhere");
+  EXPECT_TRUE(matrices_near(again.robot.theta, d.robot.theta, 0.0));
+  // Held elsewhere, the slide moves the wrist's bodies: other base parameters.
+  const Design other = parse_design(R"({"robot": {"urdf": {"file": ")" + urdf + R"(", "base_link": "base_link",
+      "tip_link": "tool_tip", "locked_joints": {"slide": 0.15}}}})", "locked.json");
+  EXPECT_GT((other.robot.theta - d.robot.theta).norm(), 1e-3);
+}
+
 // A prismatic joint's position is in m: metrics.json says so per joint (joint_units), and its
 // units line no longer claims rad for every joint; an all-revolute arm's metrics are unchanged.
 TEST(ChainOutputs, PrismaticJointsAreReportedInMetres) {

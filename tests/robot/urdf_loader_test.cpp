@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
 
 #include "common/error.h"
@@ -353,8 +354,166 @@ TEST(UrdfLoader, MovingJointsOffTheChainAreRefused) {
   } catch (const InputError& e) {
     // The joint's line in the text: every rule a link or joint breaks is reported at its line.
     EXPECT_STREQ(e.what(), "gripper:7: joint 'finger': continues past the tip link 'palm' (from link 'finger_base', "
-                           "fixed to it): the bodies it moves would be ignored (the tip must end the chain)");
+                           "fixed to it): the bodies it moves would be ignored (the tip must end the chain); to carry "
+                           "them as a rigid load, lock the joint at a position: locked_joints {\"finger\": 0} [rad]");
   }
+}
+
+// ---- Locked joints ---------------------------------------------------------------------------
+
+// An arm of two joints with a hand past its tip: a wrist (revolute) carrying a tool, and two
+// fingers (prismatic, the second a mimic of the first). `wrist`, `finger_a`, `finger_b` and
+// `j2` are the four joints' elements, so that a test can write any of them as a fixed joint.
+struct Hand {
+  std::string j2 = R"(<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+      <origin xyz="0 0 0.4" rpy="0 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="10" velocity="1"/></joint>)";
+  std::string wrist = R"(<joint name="wrist" type="revolute"><parent link="hand"/><child link="tool"/>
+      <origin xyz="0.05 0 0.1" rpy="0 0 0.2"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="5" velocity="1"/></joint>)";
+  std::string finger_a = R"(<joint name="finger_a" type="prismatic"><parent link="hand"/><child link="fa"/>
+      <origin xyz="0 0 0.06" rpy="0 0 0"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>)";
+  std::string finger_b = R"(<joint name="finger_b" type="prismatic"><parent link="hand"/><child link="fb"/>
+      <origin xyz="0 0 0.06" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/>
+      <mimic joint="finger_a"/></joint>)";
+  std::string text() const {
+    const auto link = [](const char* name, const char* mass, const char* xyz) {
+      return std::string(R"(<link name=")") + name + R"("><inertial><origin xyz=")" + xyz + R"(" rpy="0.1 0.2 0.3"/><mass value=")" +
+             mass + R"("/><inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0.002" izz="0.025"/></inertial></link>)";
+    };
+    return R"(<robot name="hand"><link name="base"/>
+      <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.3" rpy="0 0 0"/>
+        <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>)" +
+           link("l1", "3", "0 0.02 0.15") + j2 + link("l2", "2", "0.01 0 0.2") +
+           R"(<joint name="mount" type="fixed"><parent link="l2"/><child link="hand"/><origin xyz="0 0 0.45" rpy="0 0 -0.785398163397"/></joint>)" +
+           link("hand", "0.8", "0 0 0.04") + wrist + link("tool", "0.5", "0.03 0 0.05") + finger_a + link("fa", "0.1", "0 0.01 0.02") +
+           finger_b + link("fb", "0.1", "0 -0.01 0.02") + "</robot>";
+  }
+};
+
+void expect_same_chain(const ChainDescription& a, const ChainDescription& b) {
+  ASSERT_EQ(a.joints.size(), b.joints.size());
+  for (std::size_t i = 0; i < a.joints.size(); ++i) {
+    SCOPED_TRACE(a.joints[i].name);
+    EXPECT_EQ(a.joints[i].name, b.joints[i].name);
+    EXPECT_TRUE(testing::matrices_near(a.joints[i].origin_R, b.joints[i].origin_R, kRounding));
+    EXPECT_TRUE(testing::matrices_near(a.joints[i].origin_p, b.joints[i].origin_p, kRounding));
+    EXPECT_NEAR(a.joints[i].body.mass, b.joints[i].body.mass, kRounding);
+    EXPECT_TRUE(testing::matrices_near(a.joints[i].body.com, b.joints[i].body.com, kRounding));
+    EXPECT_TRUE(testing::matrices_near(a.joints[i].body.inertia, b.joints[i].body.inertia, kRounding));
+  }
+  EXPECT_TRUE(testing::matrices_near(a.tip_R, b.tip_R, kRounding));
+  EXPECT_TRUE(testing::matrices_near(a.tip_p, b.tip_p, kRounding));
+}
+
+// A locked joint is the fixed joint at its position, written out by hand: a prismatic one's
+// origin moved along its axis, a revolute one's turned about it (rpy 0 0 0.2 then 0.7 about z
+// is rpy 0 0 0.9; 0.4 about y from rpy 0 is 0 0.4 0); a mimic finger follows its leader.
+TEST(UrdfLoader, LockedJointsAreFixedJointsAtTheirPosition) {
+  const Hand hand;
+  UrdfOptions options = chain_options("base", "l2");
+  options.locked = {{"finger_a", 0.03}, {"wrist", 0.7}};
+  const UrdfChain locked = parse_urdf(hand.text(), "hand", options);
+  Hand fixed;
+  fixed.wrist = R"(<joint name="wrist" type="fixed"><parent link="hand"/><child link="tool"/><origin xyz="0.05 0 0.1" rpy="0 0 0.9"/></joint>)";
+  fixed.finger_a = R"(<joint name="finger_a" type="fixed"><parent link="hand"/><child link="fa"/><origin xyz="0 0.03 0.06" rpy="0 0 0"/></joint>)";
+  fixed.finger_b = R"(<joint name="finger_b" type="fixed"><parent link="hand"/><child link="fb"/><origin xyz="0 -0.03 0.06" rpy="0 0 0"/></joint>)";
+  const UrdfChain oracle = parse_urdf(fixed.text(), "hand fixed", chain_options("base", "l2"));
+  expect_same_chain(locked.chain, oracle.chain);
+  EXPECT_TRUE(locked.warnings.empty());
+  // The locked fingers' bodies count: at another opening the hand's inertia differs.
+  options.locked["finger_a"] = 0.0;
+  EXPECT_GT((parse_urdf(hand.text(), "hand", options).chain.joints[1].body.inertia - oracle.chain.joints[1].body.inertia)
+                .norm(),
+            1e-5);
+
+  // A joint of the arm locked: one joint fewer, the bodies it moved part of the one before.
+  options = chain_options("base", "l2");
+  options.locked = {{"finger_a", 0.03}, {"wrist", 0.7}, {"j2", 0.4}};
+  fixed.j2 = R"(<joint name="j2" type="fixed"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.4" rpy="0 0.4 0"/></joint>)";
+  const UrdfChain arm_locked = parse_urdf(hand.text(), "hand", options);
+  ASSERT_EQ(arm_locked.chain.joints.size(), 1u);
+  expect_same_chain(arm_locked.chain, parse_urdf(fixed.text(), "hand fixed", chain_options("base", "l2")).chain);
+}
+
+TEST(UrdfLoader, LocksThatCannotHoldAreRefused) {
+  const Hand hand;
+  const auto refused = [&](std::map<std::string, double> locked) {
+    UrdfOptions options = chain_options("base", "l2");
+    options.locked_where = "robot.urdf.locked_joints";
+    options.locked = std::move(locked);
+    try {
+      parse_urdf(hand.text(), "hand", options);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  // Unlocked, a finger past the tip is refused with the lock that would carry it.
+  expect_contains(refused({{"wrist", 0}}), {"joint 'finger_a': continues past the tip link 'l2'",
+                                            "lock the joint at a position: robot.urdf.locked_joints {\"finger_a\": 0} [m]"});
+  expect_contains(refused({{"wrist", 0}, {"finger_a", 0}, {"fingr_b", 0}}),
+                  {"robot.urdf.locked_joints.fingr_b: names no joint of hand (its movable joints: "});
+  expect_contains(refused({{"wrist", 0}, {"finger_a", 0}, {"mount", 0}}),
+                  {"robot.urdf.locked_joints.mount: hand:", "joint 'mount' is fixed: only a revolute, continuous or "
+                                                            "prismatic joint can be locked"});
+  expect_contains(refused({{"wrist", 0}, {"finger_a", 0.05}}),
+                  {"robot.urdf.locked_joints.finger_a: 0.05 m is outside hand:", "joint 'finger_a''s limits [0, 0.04]"});
+  // A mimic locked explicitly is checked as any lock; one that follows its leader out of its own
+  // limits is named with the leader's lock and the rule it follows.
+  expect_contains(refused({{"wrist", 0}, {"finger_a", 0.03}, {"finger_b", -0.01}}),
+                  {"robot.urdf.locked_joints.finger_b: -0.01 m is outside"});
+  Hand doubled;
+  doubled.finger_b.replace(doubled.finger_b.find(R"(<mimic joint="finger_a"/>)"), 25,
+                           R"(<mimic joint="finger_a" multiplier="2"/>)");
+  UrdfOptions options = chain_options("base", "l2");
+  options.locked_where = "robot.urdf.locked_joints";
+  options.locked = {{"wrist", 0}, {"finger_a", 0.03}};
+  try {
+    parse_urdf(doubled.text(), "hand", options);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    expect_contains(e.what(), {"robot.urdf.locked_joints.finger_a (joint 'finger_b' mimics it: 2 x 0.03 + 0): 0.06 m is "
+                               "outside hand:", "joint 'finger_b''s limits [0, 0.04]"});
+  }
+  // A lock on a joint the chain never meets (here past another tip) is a mistake, not a no-op.
+  UrdfOptions short_arm = chain_options("base", "l1");
+  short_arm.locked = {{"j2", 0}, {"wrist", 0}, {"finger_a", 0}, {"j1", 0}};
+  try {
+    parse_urdf(hand.text(), "hand", short_arm);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    expect_contains(e.what(), {"no moving joint between base link 'base' and this tip link"});
+  }
+  Hand two_arms;  // a second arm on the base: off the chain, so never met
+  two_arms.j2 += R"(<joint name="other" type="revolute"><parent link="base"/><child link="o"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint><link name="o"/>)";
+  UrdfOptions with_other = chain_options("base", "l2");
+  with_other.locked = {{"wrist", 0}, {"finger_a", 0}, {"other", 0.5}};
+  try {
+    parse_urdf(two_arms.text(), "two arms", with_other);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    expect_contains(e.what(), {"locked_joints.other: two arms:", "joint 'other' is neither between base link 'base' and tip "
+                                                                 "link 'l2' nor on the bodies they move: locking it changes nothing"});
+  }
+}
+
+// A fixed link of zero mass with an inertia (a simulator's placeholder) is a frame: its inertia
+// is ignored, and said; the bodies are those of the same file without that inertial.
+TEST(UrdfLoader, AMasslessFixedLinkWithAnInertiaIsAFrame) {
+  const Hand hand;
+  std::string text = hand.text();
+  const std::string frame = R"(<joint name="flange" type="fixed"><parent link="l2"/><child link="frame"/><origin xyz="0 0 0.5"/></joint>)";
+  const std::string placeholder = R"(<link name="frame"><inertial><mass value="0"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>)";
+  UrdfOptions options = chain_options("base", "l2");
+  options.locked = {{"finger_a", 0.01}, {"wrist", 0}};
+  const std::string end = "</robot>";
+  const std::string with = text.substr(0, text.size() - end.size()) + frame + placeholder + end;
+  const std::string without = text.substr(0, text.size() - end.size()) + frame + R"(<link name="frame"/>)" + end;
+  const UrdfChain a = parse_urdf(with, "frame", options), b = parse_urdf(without, "no inertial", options);
+  expect_same_chain(a.chain, b.chain);
+  ASSERT_EQ(a.warnings.size(), 1u);
+  expect_contains(a.warnings[0], {"link 'frame': mass 0 with a non-zero inertia", "taken as a massless frame"});
+  EXPECT_TRUE(b.warnings.empty());
 }
 
 TEST(UrdfLoader, MovingBranchesOffTheBaseAreIgnored) {
