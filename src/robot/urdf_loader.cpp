@@ -28,6 +28,9 @@ namespace {
 // URDF files print 6 or more significant digits; a triangle inequality broken by less than that
 // is rounding of a body at the limit (a thin plate), not an unphysical body.
 constexpr double kInertiaTolerance = 1e-6;
+// A lock at a joint's limit computed through a mimic's multiplier (1/3 x 0.03) may land beyond it
+// by rounding: relative to the limits' size, far below any printed digit.
+constexpr double kLockTolerance = 1e-12;
 
 struct Pose {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
@@ -364,7 +367,10 @@ class Extractor {
     }
     if (moving.empty())
       fail(link_where(source_, options_.tip_link),
-           "no moving joint between base link '" + options_.base_link + "' and this tip link");
+           "no moving joint between base link '" + options_.base_link + "' and this tip link" +
+               (std::any_of(path.begin(), path.end(), [&](const auto& j) { return position_.count(j->name) > 0; })
+                    ? std::string(" (every one is locked: ") + options_.locked_where + ")"
+                    : std::string()));
     UrdfChain result;
     ChainDescription& chain = result.chain;
     chain.source = source_;
@@ -446,7 +452,8 @@ class Extractor {
     return pose * motion;
   }
 
-  // The locks given, checked, and the mimic joints that follow a locked leader.
+  // The locks given, checked, and the mimic joints that follow a locked leader (and theirs, in
+  // turn). A follower locked too must agree with its leader.
   void resolve_locks() {
     for (const auto& [name, position] : options_.locked) {
       const std::string where = options_.locked_where + "." + name;
@@ -455,16 +462,26 @@ class Extractor {
       check_lock(*j, position, where);
       position_[name] = position;
     }
-    for (const auto& [name, j] : model_.joints_) {
-      if (!j->mimic || position_.count(name)) continue;
-      const auto leader = options_.locked.find(j->mimic->joint_name);
-      if (leader == options_.locked.end()) continue;
-      const double position = j->mimic->multiplier * leader->second + j->mimic->offset;
-      check_lock(*j, position,
-                 options_.locked_where + "." + leader->first + " (joint '" + name + "' mimics it: " +
-                     format_number(j->mimic->multiplier) + " x " + format_number(leader->second) + " + " +
-                     format_number(j->mimic->offset) + ")");
-      position_[name] = position;
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (const auto& [name, j] : model_.joints_) {
+        if (!j->mimic) continue;
+        const auto leader = position_.find(j->mimic->joint_name);
+        if (leader == position_.end()) continue;
+        const double position = j->mimic->multiplier * leader->second + j->mimic->offset;
+        const std::string rule = "joint '" + name + "' mimics joint '" + leader->first + "': " +
+                                 format_number(j->mimic->multiplier) + " x " + format_number(leader->second) + " + " +
+                                 format_number(j->mimic->offset) + " = " + format_number(position);
+        if (const auto own = position_.find(name); own != position_.end()) {
+          if (std::abs(own->second - position) > kLockTolerance * std::max(1.0, std::abs(position)))
+            fail(options_.locked_where + "." + name,
+                 "is " + format_number(own->second) + ", but " + rule + ": lock the leader alone");
+          continue;
+        }
+        check_lock(*j, position, options_.locked_where + "." + leader->first + " (" + rule + ")");
+        position_[name] = position;
+        grew = true;
+      }
     }
   }
 
@@ -474,8 +491,13 @@ class Extractor {
                       ": only a revolute, continuous or prismatic joint can be locked");
     if (!std::isfinite(position)) fail(where, "must be a finite position (got " + format_number(position) + ")");
     if (!j.axis.x && !j.axis.y && !j.axis.z) fail(where, joint_where(source_, j.name) + " has a zero axis");
-    if (j.type != urdf::Joint::CONTINUOUS && j.limits && j.limits->lower <= j.limits->upper &&
-        (position < j.limits->lower || position > j.limits->upper))
+    if (j.type == urdf::Joint::CONTINUOUS || !j.limits) return;
+    const double lower = j.limits->lower, upper = j.limits->upper;
+    if (!(lower <= upper))
+      fail(joint_where(source_, j.name), "limit lower must be <= upper, both finite (got lower = " + format_number(lower) +
+                                             ", upper = " + format_number(upper) + ")");
+    const double slack = kLockTolerance * std::max({1.0, std::abs(lower), std::abs(upper)});
+    if (position < lower - slack || position > upper + slack)
       fail(where, format_number(position) + (j.type == urdf::Joint::PRISMATIC ? " m" : " rad") + " is outside " +
                       joint_where(source_, j.name) + "'s limits [" + format_number(j.limits->lower) + ", " +
                       format_number(j.limits->upper) + "]");
@@ -495,7 +517,7 @@ class Extractor {
     add_link(*link, Pose(), next, true, body);
     if (!body.has_inertial) {
       const std::string why = "has no <inertial>: the body that joint '" + joint.name +
-                              "' moves needs mass properties (none on it or on links fixed to it)";
+                              "' moves needs mass properties (none on it or on links fixed to it with a mass)";
       if (!options_.allow_nonphysical_inertia) fail(link_where(source_, link->name), why);
       // A massless frame between two joints (a DH-derived URDF's dummy link), as if its mass
       // were 0: accepted, and said, as a zero <mass> is.
@@ -512,7 +534,7 @@ class Extractor {
     for (const urdf::JointSharedPtr& child : link.child_joints) {
       if (child.get() == next) continue;
       met_.insert(child->name);
-      if (moves(*child)) refuse_branch(*child, link);
+      if (child->type != urdf::Joint::FIXED && !position_.count(child->name)) refuse_branch(*child, link);
       add_link(*model_.getLink(child->child_link_name), pose * fixed_pose(*child), next, false, body);
     }
   }
@@ -539,6 +561,11 @@ class Extractor {
 
   // A moving joint off the chain carries bodies whose dynamics the chain would silently drop.
   [[noreturn]] void refuse_branch(const urdf::Joint& joint, const urdf::Link& at) const {
+    if (!is_moving(joint.type))  // a floating or planar joint: no lock can hold it
+      fail(joint_where(source_, joint.name),
+           "is " + type_name(joint.type) + (past_tip(at) ? ", past the tip link '" + options_.tip_link + "'"
+                                                          : ", off the chain at link '" + at.name + "'") +
+               ": the bodies it moves would be ignored, and only revolute, continuous and prismatic joints can be locked");
     if (past_tip(at))
       fail(joint_where(source_, joint.name),
            "continues past the tip link '" + options_.tip_link + "'" +
@@ -551,6 +578,9 @@ class Extractor {
   }
 
   std::string lock_hint(const urdf::Joint& joint) const {
+    if (joint.mimic)  // its leader's lock moves it too
+      return options_.locked_where + " {\"" + joint.mimic->joint_name + "\": ...} (it mimics joint '" +
+             joint.mimic->joint_name + "', whose lock it follows)";
     const double at = joint.limits && joint.limits->lower <= 0 && joint.limits->upper >= 0 ? 0.0
                       : joint.limits ? joint.limits->lower : 0.0;
     return options_.locked_where + " {\"" + joint.name + "\": " + format_number(at) + "}" +

@@ -88,8 +88,8 @@ PlotSpec cost_history_plot(const OptimizationResult& opt) {
   return p;
 }
 
-// The design's warnings first (as metrics.json's), then those checking the tune section and its
-// scenarios gave, each once.
+// The design's warnings first (as metrics.json's), then those its scenarios' patches add, each
+// once.
 Json report_warnings(const std::vector<std::string>& design, const std::vector<std::string>& setup) {
   std::vector<std::string> all = design;
   for (const std::string& w : setup)
@@ -107,15 +107,7 @@ void write_error_log(const Design& d, const std::filesystem::path& file) {
 
 TuneSummary run_tune_command(const std::string& design_path, const std::string& out_dir, bool quiet) {
   const Design design = load_design(design_path);
-  // What checking the scenarios warned (a patched scenario's design, a patch that overrides a
-  // variable), for report.json beside the design's own: stderr alone would hold it otherwise.
-  std::vector<std::string> setup_warnings;
-  const TuneProblem problem = [&] {
-    const WarningRecorder recorder;
-    TuneProblem p(design, parse_tune_spec(design.tune_json, design.source));
-    setup_warnings = recorder.texts();
-    return p;
-  }();
+  const TuneProblem problem(design, parse_tune_spec(design.tune_json, design.source));
   const TuneSpec& spec = problem.spec();
   const auto t0 = std::chrono::steady_clock::now();
 
@@ -195,7 +187,7 @@ TuneSummary run_tune_command(const std::string& design_path, const std::string& 
                  {"held_out_final_cost", held_after.cost},
                  {"variables", vars},
                  {"flags", flags},
-                 {"warnings", report_warnings(design.warnings, setup_warnings)},
+                 {"warnings", report_warnings(design.warnings, problem.scenario_warnings())},
                  {"tuning_scenarios", {{"before", metrics_json(before)}, {"after", metrics_json(after)}}},
                  {"held_out_scenarios", {{"before", metrics_json(held_before)}, {"after", metrics_json(held_after)}}}};
   std::ofstream(dir.file("report.json")) << report.dump(2) << "\n";

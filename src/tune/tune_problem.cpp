@@ -146,14 +146,27 @@ TuneProblem::TuneProblem(const Design& design, TuneSpec spec)
       }
     }
   }
+  // The unpatched design as the scenarios are read (from the effective document: a URDF's
+  // warnings name its file absolutely there): what a patch warns beyond it is the patch's.
+  std::vector<std::string> baseline;
+  {
+    const WarningRecorder recorder;
+    validate_simulation(design_for(x, "{}"));
+    baseline = recorder.texts();
+  }
   for (const auto* set : {&spec_.scenarios, &spec_.held_out})
     for (const auto& sc : *set) {
+      const WarningRecorder recorder;
       try {
         validate_simulation(design_for(x, sc.patch_json));
       } catch (const InputError& e) {
         fail(source_ + ": tune scenario \"" + sc.name + "\"", std::string("its patched scenario is invalid: ") + e.what());
       }
       warn_overridden_variables(sc);
+      for (const std::string& w : recorder.texts())
+        if (std::find(baseline.begin(), baseline.end(), w) == baseline.end() &&
+            std::find(scenario_warnings_.begin(), scenario_warnings_.end(), w) == scenario_warnings_.end())
+          scenario_warnings_.push_back(w);
     }
 }
 

@@ -42,12 +42,17 @@ class TuneProblem {
   Evaluation evaluate(const std::vector<double>& x, const std::vector<TuneScenario>& set, int threads) const;
   // The cost of one finished run under the spec's weights (documented in docs/tuning.md).
   double scenario_cost(const Design& design, const SimulationResult& r) const;
+  // What checking the scenarios warned beyond the design at its initial values: a scenario's
+  // patched design (its patch's own warnings), a patch that sets what a variable tunes. Each
+  // once, in order; printed on stderr as warned.
+  const std::vector<std::string>& scenario_warnings() const { return scenario_warnings_; }
 
  private:
   struct Documents;  // the design's effective JSON, parsed once (tune_problem.cpp)
   std::shared_ptr<const Documents> documents_;
   std::string source_, directory_;
   TuneSpec spec_;
+  std::vector<std::string> scenario_warnings_;
   // The design with the variables set to x and the scenario patched, as a simulation reads it:
   // parsed from the JSON in memory, without writing and reading text.
   Design design_for(const std::vector<double>& x, const std::string& scenario_patch) const;

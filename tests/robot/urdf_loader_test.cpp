@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <random>
@@ -370,7 +371,7 @@ struct Hand {
   std::string wrist = R"(<joint name="wrist" type="revolute"><parent link="hand"/><child link="tool"/>
       <origin xyz="0.05 0 0.1" rpy="0 0 0.2"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="5" velocity="1"/></joint>)";
   std::string finger_a = R"(<joint name="finger_a" type="prismatic"><parent link="hand"/><child link="fa"/>
-      <origin xyz="0 0 0.06" rpy="0 0 0"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>)";
+      <origin xyz="0 0 0.06" rpy="0 0 0.5"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>)";
   std::string finger_b = R"(<joint name="finger_b" type="prismatic"><parent link="hand"/><child link="fb"/>
       <origin xyz="0 0 0.06" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/>
       <mimic joint="finger_a"/></joint>)";
@@ -405,7 +406,8 @@ void expect_same_chain(const ChainDescription& a, const ChainDescription& b) {
 }
 
 // A locked joint is the fixed joint at its position, written out by hand: a prismatic one's
-// origin moved along its axis, a revolute one's turned about it (rpy 0 0 0.2 then 0.7 about z
+// origin moved along its axis in the joint frame (rpy 0 0 0.5: 0.03 along y is (-0.03 sin 0.5,
+// 0.03 cos 0.5, 0) in the parent's), a revolute one's turned about it (rpy 0 0 0.2 then 0.7 about z
 // is rpy 0 0 0.9; 0.4 about y from rpy 0 is 0 0.4 0); a mimic finger follows its leader.
 TEST(UrdfLoader, LockedJointsAreFixedJointsAtTheirPosition) {
   const Hand hand;
@@ -414,7 +416,10 @@ TEST(UrdfLoader, LockedJointsAreFixedJointsAtTheirPosition) {
   const UrdfChain locked = parse_urdf(hand.text(), "hand", options);
   Hand fixed;
   fixed.wrist = R"(<joint name="wrist" type="fixed"><parent link="hand"/><child link="tool"/><origin xyz="0.05 0 0.1" rpy="0 0 0.9"/></joint>)";
-  fixed.finger_a = R"(<joint name="finger_a" type="fixed"><parent link="hand"/><child link="fa"/><origin xyz="0 0.03 0.06" rpy="0 0 0"/></joint>)";
+  char moved[200];
+  std::snprintf(moved, sizeof moved, R"(<origin xyz="%.17g %.17g 0.06" rpy="0 0 0.5"/>)", -0.03 * std::sin(0.5),
+                0.03 * std::cos(0.5));
+  fixed.finger_a = R"(<joint name="finger_a" type="fixed"><parent link="hand"/><child link="fa"/>)" + std::string(moved) + "</joint>";
   fixed.finger_b = R"(<joint name="finger_b" type="fixed"><parent link="hand"/><child link="fb"/><origin xyz="0 -0.03 0.06" rpy="0 0 0"/></joint>)";
   const UrdfChain oracle = parse_urdf(fixed.text(), "hand fixed", chain_options("base", "l2"));
   expect_same_chain(locked.chain, oracle.chain);
@@ -432,6 +437,15 @@ TEST(UrdfLoader, LockedJointsAreFixedJointsAtTheirPosition) {
   const UrdfChain arm_locked = parse_urdf(hand.text(), "hand", options);
   ASSERT_EQ(arm_locked.chain.joints.size(), 1u);
   expect_same_chain(arm_locked.chain, parse_urdf(fixed.text(), "hand fixed", chain_options("base", "l2")).chain);
+
+  // Mimics in a row: the wrist follows finger_b (10 x 0.03 = 0.3 rad, so rpy 0 0 0.5), which
+  // follows finger_a: one lock holds all three.
+  Hand relay;
+  relay.wrist.replace(relay.wrist.find("</joint>"), 8, R"(<mimic joint="finger_b" multiplier="10"/></joint>)");
+  options.locked = {{"finger_a", 0.03}, {"j2", 0.4}};
+  fixed.wrist = R"(<joint name="wrist" type="fixed"><parent link="hand"/><child link="tool"/><origin xyz="0.05 0 0.1" rpy="0 0 0.5"/></joint>)";
+  expect_same_chain(parse_urdf(relay.text(), "relay", options).chain,
+                    parse_urdf(fixed.text(), "hand fixed", chain_options("base", "l2")).chain);
 }
 
 TEST(UrdfLoader, LocksThatCannotHoldAreRefused) {
@@ -471,19 +485,58 @@ TEST(UrdfLoader, LocksThatCannotHoldAreRefused) {
     parse_urdf(doubled.text(), "hand", options);
     ADD_FAILURE() << "accepted";
   } catch (const InputError& e) {
-    expect_contains(e.what(), {"robot.urdf.locked_joints.finger_a (joint 'finger_b' mimics it: 2 x 0.03 + 0): 0.06 m is "
-                               "outside hand:", "joint 'finger_b''s limits [0, 0.04]"});
+    expect_contains(e.what(), {"robot.urdf.locked_joints.finger_a (joint 'finger_b' mimics joint 'finger_a': 2 x 0.03 + 0 = "
+                               "0.06): 0.06 m is outside hand:", "joint 'finger_b''s limits [0, 0.04]"});
   }
-  // A lock on a joint the chain never meets (here past another tip) is a mistake, not a no-op.
+  // A follower locked too must agree with its leader; unlocked, its refusal names the leader.
+  expect_contains(refused({{"wrist", 0}, {"finger_a", 0.03}, {"finger_b", 0.02}}),
+                  {"robot.urdf.locked_joints.finger_b: is 0.02, but joint 'finger_b' mimics joint 'finger_a': 1 x 0.03 + 0 = "
+                   "0.03: lock the leader alone"});
+  EXPECT_EQ(refused({{"wrist", 0}, {"finger_a", 0.03}, {"finger_b", 0.03}}), "(accepted)");
+  Hand coupled;  // finger_b follows a joint of the arm: refused, its leader in the hint
+  coupled.finger_b.replace(coupled.finger_b.find(R"(<mimic joint="finger_a"/>)"), 25, R"(<mimic joint="j2"/>)");
+  options.locked = {{"finger_a", 0.03}, {"wrist", 0}};
+  try {
+    parse_urdf(coupled.text(), "hand", options);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    expect_contains(e.what(), {"joint 'finger_b': continues past the tip link 'l2'",
+                               "robot.urdf.locked_joints {\"j2\": ...} (it mimics joint 'j2', whose lock it follows)"});
+  }
+  // A floating or planar joint past the tip cannot be locked: refused as such, no lock offered.
+  Hand planar;
+  planar.wrist.replace(planar.wrist.find(R"(type="revolute")"), 15, R"(type="planar")");
+  options.locked = {{"finger_a", 0.03}};
+  try {
+    parse_urdf(planar.text(), "hand", options);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("joint 'wrist': is planar, past the tip link 'l2': the bodies it moves would be "
+                                         "ignored, and only revolute, continuous and prismatic joints can be locked"),
+              std::string::npos)
+        << e.what();
+  }
+  options.locked = {{"finger_a", 0.03}, {"wrist", 0}};
+  try {
+    parse_urdf(planar.text(), "hand", options);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    expect_contains(e.what(), {"robot.urdf.locked_joints.wrist: hand:", "joint 'wrist' is planar: only a revolute"});
+  }
+  // Every joint of the chain locked: nothing moves, and the message says why.
   UrdfOptions short_arm = chain_options("base", "l1");
+  short_arm.locked_where = "robot.urdf.locked_joints";
   short_arm.locked = {{"j2", 0}, {"wrist", 0}, {"finger_a", 0}, {"j1", 0}};
   try {
     parse_urdf(hand.text(), "hand", short_arm);
     ADD_FAILURE() << "accepted";
   } catch (const InputError& e) {
-    expect_contains(e.what(), {"no moving joint between base link 'base' and this tip link"});
+    expect_contains(e.what(), {"no moving joint between base link 'base' and this tip link (every one is locked: "
+                               "robot.urdf.locked_joints)"});
   }
-  Hand two_arms;  // a second arm on the base: off the chain, so never met
+  // A lock on a joint the chain never meets is a mistake, not a no-op: here a second arm on the
+  // base, which does not move.
+  Hand two_arms;
   two_arms.j2 += R"(<joint name="other" type="revolute"><parent link="base"/><child link="o"/><axis xyz="0 0 1"/>
       <limit lower="-1" upper="1" effort="1" velocity="1"/></joint><link name="o"/>)";
   UrdfOptions with_other = chain_options("base", "l2");

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -17,6 +18,7 @@
 #include "robot/robot_model.h"
 #include "sim/simulator.h"
 #include "test_util.h"
+#include "tune/tune_command.h"
 
 namespace mrac::testing {
 namespace {
@@ -336,6 +338,34 @@ TEST(TuneFlags, ReportsTheWarningsOfItsScenariosBesideTheDesigns) {
     EXPECT_NE(first, std::string::npos) << line << "\n" << r.err;
     EXPECT_EQ(r.err.find(line, first + 1), std::string::npos) << line << "\n" << r.err;
   }
+}
+
+// A URDF's warning (here a placeholder inertia on a massless frame) names the file as the design
+// does, relatively; the tuner reads its scenarios from the effective design, which names it
+// absolutely. report.json lists the warning once all the same: a scenario adds only what its
+// patch warns beyond the design.
+TEST(TuneFlags, ReportsAUrdfsWarningOnceWhicheverWayTheFileIsNamed) {
+  const std::string dir = temp_dir("tune_urdf_warning");
+  std::string urdf = read_text(source_path("data/examples/arms/two_link_paper.urdf"));
+  urdf.replace(urdf.find(R"(<link name="tool0"/>)"), 20,
+               R"(<link name="tool0"><inertial><mass value="0"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>)");
+  write_text(dir + "/arm.urdf", urdf);
+  Json j = Json::parse(paper_run_on_chain(false, false, 0.2, 0.01));
+  j["robot"]["urdf"]["file"] = "arm.urdf";
+  j["tune"] = {{"variables", Json::array({{{"path", "controller.lambda"}, {"lower", 5}, {"upper", 20}}})},
+               {"scenarios", Json::array({{{"name", "nominal"}}, {{"name", "half"}, {"patch", {{"theta_hat0_scale", 0.5}}}}})},
+               {"global", {{"algorithm", "GN_ISRES"}, {"max_evaluations", 2}}},
+               {"local", {{"algorithm", "LN_COBYLA"}, {"max_evaluations", 2}}},
+               {"seed", 1}};
+  write_text(dir + "/design.json", j.dump(1));
+  const std::string relative = std::filesystem::relative(dir + "/design.json").string();
+  ASSERT_EQ(relative.front(), '.') << relative;  // the design named relatively, as users do
+  run_tune_command(relative, dir + "/out", /*quiet=*/true);
+  const Json report = Json::parse(read_text(dir + "/out/report.json"));
+  int named = 0;
+  for (const auto& w : report.at("warnings"))
+    named += w.get<std::string>().find("link 'tool0': mass 0 with a non-zero inertia") != std::string::npos;
+  EXPECT_EQ(named, 1) << report["warnings"].dump(1);
 }
 
 // ---- the design file ------------------------------------------------------------------------
