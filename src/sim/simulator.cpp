@@ -12,6 +12,7 @@
 #include "common/error.h"
 #include "control/controller.h"
 #include "robot/robot_model.h"
+#include "robot/serial_chain.h"
 #include "sim/reference_signal.h"
 #include "synth/mrac_synthesis.h"
 
@@ -58,11 +59,41 @@ std::unique_ptr<RobotModel> model_of(const Design& d) {
 
 double quantize(double x, double step) { return step > 0 ? step * std::round(x / step) : x; }
 
+// The plant's D(q) must be positive definite, or its accelerations are undefined: a chain
+// accepted with allow_nonphysical_inertia can have joints that move no inertia at all (a URDF
+// without <inertial>s, kinematics only: fine to identify from, not to simulate). Checked at q0 and
+// at a second configuration away from it (a singular D at q0 alone: a body on a joint's axis).
+void check_plant_inertia(const Design& d, const RobotModel& model) {
+  const int n = model.dof();
+  Eigen::MatrixXd D(n, n);
+  for (int k = 0; k < 2; ++k) {
+    Eigen::VectorXd q = d.scenario.q0.size() == n ? d.scenario.q0 : Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < n && k == 1; ++i) q[i] += 0.3 + 0.7 * i;
+    model.mass_matrix(d.robot.theta, q, D);
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(D);
+    const double scale = D.diagonal().cwiseAbs().maxCoeff();
+    if (D.allFinite() && ldlt.info() == Eigen::Success && ldlt.isPositive() &&
+        ldlt.vectorD().minCoeff() > 1e-12 * scale)
+      continue;
+    Eigen::Index worst = 0;
+    D.diagonal().minCoeff(&worst);
+    std::string at;
+    for (int i = 0; i < n; ++i) at += (i ? ", " : "") + format_number(q[i]);
+    const std::string joint = "joint " + std::to_string(worst + 1) +
+                              (d.robot.chain ? " '" + d.robot.chain->description().joints[static_cast<std::size_t>(worst)].name + "'"
+                                             : std::string());
+    fail(d.source + ": robot",
+         "the plant's mass matrix D(q) is not positive definite at q = [" + at + "] (D" + std::to_string(worst + 1) +
+             std::to_string(worst + 1) + " = " + format_number(D(worst, worst)) + " at " + joint + "): a joint that moves no inertia has no defined acceleration, so the arm "
+             "cannot be simulated; give its links' mass properties (a URDF's <inertial>) or robot.armature");
+  }
+}
+
 // Everything one run needs; the model and specs are constant, the rest is scratch.
 class ClosedLoop {
  public:
   explicit ClosedLoop(const Design& d)
-      : d_(d), s_(d.scenario), model_(model_of(d)), controller_(make_controller(d, *model_)),
+      : d_(d), s_(d.scenario), model_(checked(d, model_of(d))), controller_(make_controller(d, *model_)),
         llt_(model_->dof()) {  // sized in place: assigning a sized LLT reads its unset m_info (UBSan)
     n_ = model_->dof();
     // A played trajectory gives q_d directly: no reference-model states (a reference_model in
@@ -105,6 +136,11 @@ class ClosedLoop {
     frictional_ = (d.robot.viscous.array() != 0).any() || (d.robot.coulomb.array() != 0).any();
     scratch_.assign(static_cast<std::size_t>(controller_->num_states()) + 1, 0.0);
     rng_.seed(s_.seed);
+  }
+
+  static std::unique_ptr<RobotModel> checked(const Design& d, std::unique_ptr<RobotModel> model) {
+    check_plant_inertia(d, *model);
+    return model;
   }
 
   int dim() const { return dim_; }

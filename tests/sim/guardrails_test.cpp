@@ -368,6 +368,34 @@ TEST(TuneFlags, ReportsAUrdfsWarningOnceWhicheverWayTheFileIsNamed) {
   EXPECT_EQ(named, 1) << report["warnings"].dump(1);
 }
 
+// A URDF of kinematics only (no <inertial>, accepted with allow_nonphysical_inertia: enough to
+// identify the arm from logs) has joints that move no inertia: D(q) is singular, so simulating it
+// is refused with status 2 and the joint, not run as a success with the arm motionless. The
+// model's table, which needs no plant, still comes out.
+TEST(PlantInertia, AnArmThatMovesNoInertiaIsNotSimulated) {
+  const std::string dir = temp_dir("massless_arm");
+  write_text(dir + "/arm.urdf", R"(<robot name="kinematics_only"><link name="base"/>
+    <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/><axis xyz="0 0 1"/>
+      <limit lower="-3" upper="3" effort="10" velocity="1"/></joint><link name="upper"/>
+    <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/><origin xyz="0.4 0 0"/><axis xyz="0 0 1"/>
+      <limit lower="-3" upper="3" effort="10" velocity="1"/></joint><link name="fore"/></robot>)");
+  Json j = Json::parse(paper_run_on_chain(false, false, 0.2, 0.01));
+  j["robot"]["urdf"] = {{"file", "arm.urdf"}, {"base_link", "base"}, {"tip_link", "fore"}, {"allow_nonphysical_inertia", true}};
+  write_text(dir + "/design.json", j.dump(1));
+  const CommandResult r = run_mrac("simulate " + dir + "/design.json --out " + dir + "/out");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("design.json: robot: the plant's mass matrix D(q) is not positive definite at q = [0, 0] (D11 = 0 at "
+                       "joint 1 'shoulder'): a joint that moves no inertia"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out/metrics.json"));
+  EXPECT_EQ(run_mrac("model " + dir + "/design.json").status, 0);
+  // With an armature the joints have inertia: the run goes ahead.
+  j["robot"]["armature"] = {0.1, 0.1};
+  write_text(dir + "/design.json", j.dump(1));
+  EXPECT_EQ(run_mrac("simulate " + dir + "/design.json --out " + dir + "/out").status, 0);
+}
+
 // ---- the design file ------------------------------------------------------------------------
 
 TEST(TorqueLimit, NullMeansNoLimitForThatJointAndTheEffectiveDesignReloads) {
