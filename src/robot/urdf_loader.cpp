@@ -394,6 +394,7 @@ class Extractor {
     }
     chain.tip_R = before.R;
     chain.tip_p = before.p;
+    refuse_loose();
     for (const auto& [name, position] : options_.locked)
       if (!met_.count(name))
         fail(options_.locked_where + "." + name,
@@ -534,7 +535,11 @@ class Extractor {
     for (const urdf::JointSharedPtr& child : link.child_joints) {
       if (child.get() == next) continue;
       met_.insert(child->name);
-      if (child->type != urdf::Joint::FIXED && !position_.count(child->name)) refuse_branch(*child, link);
+      if (child->type != urdf::Joint::FIXED && !position_.count(child->name)) {
+        if (!is_moving(child->type)) refuse_unlockable(*child, link);
+        loose_.push_back({child.get(), link.name});  // refused with the others at the end
+        continue;
+      }
       add_link(*model_.getLink(child->child_link_name), pose * fixed_pose(*child), next, false, body);
     }
   }
@@ -560,31 +565,72 @@ class Extractor {
   }
 
   // A moving joint off the chain carries bodies whose dynamics the chain would silently drop.
-  [[noreturn]] void refuse_branch(const urdf::Joint& joint, const urdf::Link& at) const {
-    if (!is_moving(joint.type))  // a floating or planar joint: no lock can hold it
-      fail(joint_where(source_, joint.name),
-           "is " + type_name(joint.type) + (past_tip(at) ? ", past the tip link '" + options_.tip_link + "'"
-                                                          : ", off the chain at link '" + at.name + "'") +
-               ": the bodies it moves would be ignored, and only revolute, continuous and prismatic joints can be locked");
-    if (past_tip(at))
-      fail(joint_where(source_, joint.name),
-           "continues past the tip link '" + options_.tip_link + "'" +
-               (at.name == options_.tip_link ? "" : " (from link '" + at.name + "', fixed to it)") +
-               ": the bodies it moves would be ignored (the tip must end the chain); to carry them as a rigid "
-               "load, lock the joint at a position: " + lock_hint(joint));
+  [[noreturn]] void refuse_unlockable(const urdf::Joint& joint, const urdf::Link& at) const {
     fail(joint_where(source_, joint.name),
-         "branches off the chain at link '" + at.name + "': only serial chains are supported; to carry its bodies "
-         "as a rigid load, lock the joint at a position: " + lock_hint(joint));
+         "is " + type_name(joint.type) + (past_tip(at) ? ", past the tip link '" + options_.tip_link + "'"
+                                                        : ", off the chain at link '" + at.name + "'") +
+             ": the bodies it moves would be ignored, and only revolute, continuous and prismatic joints can be locked");
   }
 
-  std::string lock_hint(const urdf::Joint& joint) const {
-    if (joint.mimic)  // its leader's lock moves it too
-      return options_.locked_where + " {\"" + joint.mimic->joint_name + "\": ...} (it mimics joint '" +
-             joint.mimic->joint_name + "', whose lock it follows)";
-    const double at = joint.limits && joint.limits->lower <= 0 && joint.limits->upper >= 0 ? 0.0
-                      : joint.limits ? joint.limits->lower : 0.0;
-    return options_.locked_where + " {\"" + joint.name + "\": " + format_number(at) + "}" +
-           (joint.type == urdf::Joint::PRISMATIC ? " [m]" : " [rad]");
+  // Every unlocked moving joint met off the chain (a gripper has several), in one message: the
+  // first one's line and rule, the others', and the lock that carries them all, to paste.
+  void refuse_loose() {
+    if (loose_.empty()) return;
+    const auto line = [](const urdf::Joint* j) {  // in the file's order (urdfdom's is its own)
+      const auto it = t_lines ? t_lines->joint.find(j->name) : std::map<std::string, int>::const_iterator();
+      return t_lines && it != t_lines->joint.end() ? it->second : 0;
+    };
+    std::stable_sort(loose_.begin(), loose_.end(), [&](const auto& a, const auto& b) { return line(a.first) < line(b.first); });
+    const auto [first, at] = loose_.front();
+    const urdf::Link& link = *model_.getLink(at);
+    std::string text;
+    if (past_tip(link))
+      text = "continues past the tip link '" + options_.tip_link + "'" +
+             (at == options_.tip_link ? "" : " (from link '" + at + "', fixed to it)") +
+             ": the bodies it moves would be ignored (the tip must end the chain)";
+    else
+      text = "branches off the chain at link '" + at + "': only serial chains are supported";
+    std::string others;
+    for (std::size_t k = 1; k < loose_.size(); ++k)
+      others += std::string(k > 1 ? ", " : "") + "'" + loose_[k].first->name + "'" + line_of(loose_[k].first->name);
+    if (!others.empty()) text += "; so do joint" + std::string(loose_.size() > 2 ? "s " : " ") + others;
+    fail(joint_where(source_, first->name),
+         text + "; to carry " + (loose_.size() > 1 ? "all their bodies" : "them") +
+             " as a rigid load, lock " + (loose_.size() > 1 ? "the joints" : "the joint") + " at a position: " + lock_hint());
+  }
+
+  std::string line_of(const std::string& joint) const {
+    if (!t_lines) return "";
+    const auto it = t_lines->joint.find(joint);
+    return it == t_lines->joint.end() ? "" : " (line " + std::to_string(it->second) + ")";
+  }
+
+  // The locked_joints object that holds every loose joint: each at 0 (or its limit nearest 0),
+  // a mimic left to its leader when that is locked with them; a mimic of a joint on the chain
+  // named with it (its lock would have to follow that joint).
+  std::string lock_hint() const {
+    std::set<std::string> held;
+    for (const auto& l : loose_) held.insert(l.first->name);
+    std::string entries, notes, units;
+    for (const auto& [joint, at] : loose_) {
+      if (joint->mimic && (held.count(joint->mimic->joint_name) || position_.count(joint->mimic->joint_name))) continue;
+      if (joint->mimic) {
+        const urdf::JointConstSharedPtr leader = model_.getJoint(joint->mimic->joint_name);
+        if (!leader || !met_.count(leader->name) || !moves(*leader)) {  // a leader elsewhere: lock it
+          notes += " ('" + joint->name + "' mimics joint '" + joint->mimic->joint_name + "', whose lock it follows)";
+          entries += std::string(entries.empty() ? "" : ", ") + "\"" + joint->mimic->joint_name + "\": ...";
+          continue;
+        }
+        notes += " ('" + joint->name + "' mimics joint '" + leader->name + "', which the chain moves: locked, it no longer "
+                 "follows it)";
+      }
+      const double value = joint->limits && joint->limits->lower <= 0 && joint->limits->upper >= 0 ? 0.0
+                           : joint->limits ? joint->limits->lower : 0.0;
+      entries += std::string(entries.empty() ? "" : ", ") + "\"" + joint->name + "\": " + format_number(value);
+      const std::string unit = joint->type == urdf::Joint::PRISMATIC ? "m" : "rad";
+      if (units.find(unit) == std::string::npos) units += (units.empty() ? "" : ", ") + unit;
+    }
+    return options_.locked_where + " {" + entries + "}" + (units.empty() ? "" : " [" + units + "]") + notes;
   }
 
   bool past_tip(const urdf::Link& link) const {
@@ -599,6 +645,7 @@ class Extractor {
   std::vector<std::string> warnings_;
   std::map<std::string, double> position_;  // every locked joint's position, mimic followers too
   std::set<std::string> met_;               // the joints of the path and of the bodies it moves
+  std::vector<std::pair<const urdf::Joint*, std::string>> loose_;  // unlocked moving joints off the chain, and where
 };
 
 }  // namespace

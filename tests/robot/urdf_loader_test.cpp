@@ -463,7 +463,12 @@ TEST(UrdfLoader, LocksThatCannotHoldAreRefused) {
   };
   // Unlocked, a finger past the tip is refused with the lock that would carry it.
   expect_contains(refused({{"wrist", 0}}), {"joint 'finger_a': continues past the tip link 'l2'",
-                                            "lock the joint at a position: robot.urdf.locked_joints {\"finger_a\": 0} [m]"});
+                                            "so do joint 'finger_b' (line 6); to carry all their bodies as a rigid load, lock "
+                                            "the joints at a position: robot.urdf.locked_joints {\"finger_a\": 0} [m]"});
+  // All of them in one message, each once, a mimic left to its leader: one run to fix the file.
+  expect_contains(refused({}), {"hand:4: joint 'wrist': continues past the tip link 'l2' (from link 'hand', fixed to it)",
+                                "so do joints 'finger_a' (line 5), 'finger_b' (line 6)",
+                                "robot.urdf.locked_joints {\"wrist\": 0, \"finger_a\": 0} [rad, m]"});
   expect_contains(refused({{"wrist", 0}, {"finger_a", 0}, {"fingr_b", 0}}),
                   {"robot.urdf.locked_joints.fingr_b: names no joint of hand (its movable joints: "});
   expect_contains(refused({{"wrist", 0}, {"finger_a", 0}, {"mount", 0}}),
@@ -488,12 +493,12 @@ TEST(UrdfLoader, LocksThatCannotHoldAreRefused) {
     expect_contains(e.what(), {"robot.urdf.locked_joints.finger_a (joint 'finger_b' mimics joint 'finger_a': 2 x 0.03 + 0 = "
                                "0.06): 0.06 m is outside hand:", "joint 'finger_b''s limits [0, 0.04]"});
   }
-  // A follower locked too must agree with its leader; unlocked, its refusal names the leader.
+  // A follower locked too must agree with its leader.
   expect_contains(refused({{"wrist", 0}, {"finger_a", 0.03}, {"finger_b", 0.02}}),
                   {"robot.urdf.locked_joints.finger_b: is 0.02, but joint 'finger_b' mimics joint 'finger_a': 1 x 0.03 + 0 = "
                    "0.03: lock the leader alone"});
   EXPECT_EQ(refused({{"wrist", 0}, {"finger_a", 0.03}, {"finger_b", 0.03}}), "(accepted)");
-  Hand coupled;  // finger_b follows a joint of the arm: refused, its leader in the hint
+  Hand coupled;  // finger_b follows a joint of the arm: refused, the hint says what its lock means
   coupled.finger_b.replace(coupled.finger_b.find(R"(<mimic joint="finger_a"/>)"), 25, R"(<mimic joint="j2"/>)");
   options.locked = {{"finger_a", 0.03}, {"wrist", 0}};
   try {
@@ -501,7 +506,8 @@ TEST(UrdfLoader, LocksThatCannotHoldAreRefused) {
     ADD_FAILURE() << "accepted";
   } catch (const InputError& e) {
     expect_contains(e.what(), {"joint 'finger_b': continues past the tip link 'l2'",
-                               "robot.urdf.locked_joints {\"j2\": ...} (it mimics joint 'j2', whose lock it follows)"});
+                               "robot.urdf.locked_joints {\"finger_b\": 0} [m] ('finger_b' mimics joint 'j2', which the "
+                               "chain moves: locked, it no longer follows it)"});
   }
   // A floating or planar joint past the tip cannot be locked: refused as such, no lock offered.
   Hand planar;
