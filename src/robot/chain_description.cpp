@@ -11,10 +11,14 @@ namespace {
 
 // Principal moments are computed, not read, so their last digits are noise: 6 significant
 // digits say which inequality fails without printing that noise.
+// Moments below 1e-12 of the largest are the eigensolver's rounding (a rank-1 tensor's zeros come
+// out as +-1e-24): printed as 0, so that the message shows the tensor's rank, not noise.
 std::string format_moments(const Eigen::Vector3d& m) {
+  const double largest = m.cwiseAbs().maxCoeff();
+  const auto shown = [&](double v) { return std::abs(v) <= 1e-12 * largest ? 0.0 : v; };
   std::ostringstream os;
   os.precision(6);
-  os << m[0] << ", " << m[1] << ", " << m[2];
+  os << shown(m[0]) << ", " << shown(m[1]) << ", " << shown(m[2]);
   return os.str();
 }
 

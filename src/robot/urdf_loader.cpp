@@ -4,6 +4,7 @@
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cctype>
@@ -31,6 +32,9 @@ constexpr double kInertiaTolerance = 1e-6;
 // A lock at a joint's limit computed through a mimic's multiplier (1/3 x 0.03) may land beyond it
 // by rounding: relative to the limits' size, far below any printed digit.
 constexpr double kLockTolerance = 1e-12;
+// A fixed link that is not physical is left out when its mass and inertia are below this share
+// of its body's: a millionth, below the 6 digits URDF files print.
+constexpr double kNegligible = 1e-6;
 
 struct Pose {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
@@ -236,6 +240,22 @@ class CapturedLog : public console_bridge::OutputHandler {
   std::string text_;
 };
 
+// urdfdom names the element it refuses ("... of joint [arm_joint] not found") but not its line:
+// the line from the tinyxml2 pass, when the text names a joint or a link of the file.
+std::string where_urdfdom_points(const std::string& source, const std::string& text, const ElementLines& lines) {
+  for (const auto& [kind, table] : {std::pair{"joint", &lines.joint}, std::pair{"link", &lines.link}}) {
+    const std::string key = std::string(kind) + " [";
+    const std::size_t at = text.find(key);
+    if (at == std::string::npos) continue;
+    const std::size_t end = text.find(']', at + key.size());
+    if (end == std::string::npos) continue;
+    const std::string name = text.substr(at + key.size(), end - at - key.size());
+    if (const auto it = table->find(name); it != table->end())
+      return source + ":" + std::to_string(it->second) + ": " + kind + " '" + name + "'";
+  }
+  return source;
+}
+
 urdf::ModelInterfaceSharedPtr parse_model(const std::string& xml, const std::string& source,
                                           std::vector<std::string>& notes, ElementLines& lines) {
   check_xml(xml, source, notes, lines);
@@ -244,7 +264,8 @@ urdf::ModelInterfaceSharedPtr parse_model(const std::string& xml, const std::str
   const std::lock_guard<std::mutex> lock(mutex);
   CapturedLog log;
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
-  if (!model) fail(source, "not a valid URDF: " + (log.text().empty() ? "urdfdom refused it" : log.text()));
+  if (!model) fail(where_urdfdom_points(source, log.text(), lines),
+                   "not a valid URDF: " + (log.text().empty() ? "urdfdom refused it" : log.text()));
   return model;
 }
 
@@ -275,6 +296,13 @@ BodyInertia link_inertia(const urdf::Inertial& in, const Pose& pose) {
   body.com = frame.p;
   body.inertia = frame.R * I * frame.R.transpose();
   return body;
+}
+
+std::string three_digits(double x) {
+  std::ostringstream os;
+  os.precision(3);
+  os << x;
+  return os.str();
 }
 
 bool all_zero(const urdf::Inertial& in) {
@@ -350,6 +378,12 @@ struct Body {
   BodyInertia inertia;
   bool has_inertial = false;
   std::map<std::string, Pose> poses;  // of each of its links, in the body frame
+  struct Part {
+    std::string link;
+    BodyInertia inertia;  // in the body frame
+    bool moved;           // the moving joint's child link, not one fixed to it
+  };
+  std::vector<Part> parts;  // its links' inertials, in the order met
 };
 
 class Extractor {
@@ -395,6 +429,7 @@ class Extractor {
     chain.tip_R = before.R;
     chain.tip_p = before.p;
     refuse_loose();
+    warn_implausible(chain);
     for (const auto& [name, position] : options_.locked)
       if (!met_.count(name))
         fail(options_.locked_where + "." + name,
@@ -516,6 +551,7 @@ class Extractor {
     Body body;
     const urdf::LinkConstSharedPtr link = model_.getLink(joint.child_link_name);
     add_link(*link, Pose(), next, true, body);
+    merge_parts(joint, body);
     if (!body.has_inertial) {
       const std::string why = "has no <inertial>: the body that joint '" + joint.name +
                               "' moves needs mass properties (none on it or on links fixed to it with a mass)";
@@ -555,13 +591,39 @@ class Extractor {
                           "its inertia ignored");
       return;
     }
-    const BodyInertia part = link_inertia(*link.inertial, pose);
-    if (const std::string why = physical_inertia_violation(part, kInertiaTolerance); !why.empty()) {
-      if (!options_.allow_nonphysical_inertia) fail(link_where(source_, link.name), why);
-      warnings_.push_back(link_where(source_, link.name) + ": " + why + " (accepted: allow_nonphysical_inertia)");
+    body.parts.push_back({link.name, link_inertia(*link.inertial, pose), moved_link});
+  }
+
+  // The body's inertia from its parts, each checked: one that is not physical is refused (or,
+  // allowed, merged and said), unless it is fixed to the body and negligible beside it (a
+  // 1e-8 kg helper link with a rank-1 1e-8 tensor: no digit of the dynamics changes), which is
+  // left out and said. A part's radius of gyration is kept for the plausibility check.
+  void merge_parts(const urdf::Joint& joint, Body& body) {
+    BodyInertia total;
+    for (std::size_t k = 0; k < body.parts.size(); ++k)
+      total = k ? combined(total, body.parts[k].inertia) : body.parts[k].inertia;
+    for (const Body::Part& part : body.parts) {
+      if (const std::string why = physical_inertia_violation(part.inertia, kInertiaTolerance); !why.empty()) {
+        const double scale = total.inertia.trace();
+        if (!part.moved && total.mass > 0 && scale > 0 && std::abs(part.inertia.mass) <= kNegligible * total.mass &&
+            part.inertia.inertia.cwiseAbs().maxCoeff() <= kNegligible * scale) {
+          warnings_.push_back(link_where(source_, part.link) + ": " + why + ", but negligible beside the body of joint '" +
+                              joint.name + "' (" + format_number(part.inertia.mass) + " of its " +
+                              three_digits(total.mass) + " kg): left out");
+          continue;
+        }
+        if (!options_.allow_nonphysical_inertia) fail(link_where(source_, part.link), why);
+        warnings_.push_back(link_where(source_, part.link) + ": " + why + " (accepted: allow_nonphysical_inertia)");
+      }
+      body.inertia = body.has_inertial ? combined(body.inertia, part.inertia) : part.inertia;
+      body.has_inertial = true;
+      if (part.inertia.mass > 0) {
+        const double largest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(part.inertia.inertia, Eigen::EigenvaluesOnly)
+                                   .eigenvalues()
+                                   .maxCoeff();
+        gyration_.push_back({part.link, joint.name, part.inertia.mass, largest});
+      }
     }
-    body.inertia = body.has_inertial ? combined(body.inertia, part) : part;
-    body.has_inertial = true;
   }
 
   // A moving joint off the chain carries bodies whose dynamics the chain would silently drop.
@@ -597,6 +659,22 @@ class Extractor {
     fail(joint_where(source_, first->name),
          text + "; to carry " + (loose_.size() > 1 ? "all their bodies" : "them") +
              " as a rigid load, lock " + (loose_.size() > 1 ? "the joints" : "the joint") + " at a position: " + lock_hint());
+  }
+
+  // A part whose radius of gyration sqrt(I_max / m) exceeds the arm's whole reach (the sum of
+  // its joints' and tip's offsets) cannot be a link of it: a placeholder inertia (0.01 kg m^2 on
+  // 1 g), which still counts in its body. Warned, not refused: the numbers may be meant.
+  void warn_implausible(const ChainDescription& chain) {
+    double reach = chain.tip_p.norm();
+    for (const ChainJoint& j : chain.joints) reach += j.origin_p.norm();
+    for (const Gyration& g : gyration_) {
+      const double radius = std::sqrt(g.moment / g.mass);
+      if (radius > std::max(reach, 0.1))
+        warnings_.push_back(link_where(source_, g.link) + ": mass " + format_number(g.mass) + " kg with a principal moment of " +
+                            format_number(g.moment) + " kg m^2 is a radius of gyration of " + three_digits(radius) +
+                            " m, more than the arm's reach (" + three_digits(reach) +
+                            " m): a placeholder inertia? It counts in the body of joint '" + g.joint + "'");
+    }
   }
 
   std::string line_of(const std::string& joint) const {
@@ -646,6 +724,11 @@ class Extractor {
   std::map<std::string, double> position_;  // every locked joint's position, mimic followers too
   std::set<std::string> met_;               // the joints of the path and of the bodies it moves
   std::vector<std::pair<const urdf::Joint*, std::string>> loose_;  // unlocked moving joints off the chain, and where
+  struct Gyration {
+    std::string link, joint;
+    double mass, moment;  // [kg], its largest principal moment [kg m^2]
+  };
+  std::vector<Gyration> gyration_;  // every part merged, for warn_implausible()
 };
 
 }  // namespace

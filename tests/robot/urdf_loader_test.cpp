@@ -575,6 +575,59 @@ TEST(UrdfLoader, AMasslessFixedLinkWithAnInertiaIsAFrame) {
   EXPECT_TRUE(b.warnings.empty());
 }
 
+// A fixed helper link of 1e-8 kg with a rank-1 1e-8 tensor (as a robot maker's file has them)
+// is not physical but cannot change a digit of the dynamics: left out and said, the chain that of
+// the file without it. One of 0.1 kg is not negligible: refused as before
+// (bad/nonphysical_fixed_link.urdf). A gram with 0.01 kg m^2 (a radius of gyration of 3.2 m, on
+// an arm that reaches 1.3 m) is kept and warned.
+TEST(UrdfLoader, NegligibleHelperLinksAreLeftOutAndPlaceholderInertiasWarned) {
+  const Hand hand;
+  UrdfOptions options = chain_options("base", "l2");
+  options.locked = {{"finger_a", 0.01}, {"wrist", 0}};
+  const std::string end = "</robot>";
+  const auto with = [&](const std::string& extra) {
+    const std::string text = hand.text();
+    return text.substr(0, text.size() - end.size()) + extra + end;
+  };
+  const std::string helper = R"(<joint name="helper_joint" type="fixed"><parent link="l2"/><child link="helper"/></joint>
+    <link name="helper"><inertial><mass value="1.0E-08"/><inertia ixx="1.0E-08" ixy="1.0E-08" ixz="1.0E-08" iyy="1.0E-08" iyz="1.0E-08" izz="1.0E-08"/></inertial></link>)";
+  const UrdfChain a = parse_urdf(with(helper), "helper", options);
+  const UrdfChain b = parse_urdf(hand.text(), "plain", options);
+  expect_same_chain(a.chain, b.chain);
+  ASSERT_EQ(a.warnings.size(), 1u);
+  expect_contains(a.warnings[0], {"helper:", "link 'helper': inertia must be positive definite (principal moments 0, 0, 3e-08), "
+                                  "but negligible beside the body of joint 'j2' (1e-08 of its 3.5 kg): left out"});
+  std::string heavy = helper;
+  heavy.replace(heavy.find(R"(<mass value="1.0E-08"/>)"), 23, R"(<mass value="0.1"/>)");
+  try {
+    parse_urdf(with(heavy), "heavy", options);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    expect_contains(e.what(), {"link 'helper': inertia must be positive definite"});
+  }
+  const std::string placeholder = R"(<joint name="pad_joint" type="fixed"><parent link="l2"/><child link="pad"/></joint>
+    <link name="pad"><inertial><mass value="0.001"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>)";
+  const UrdfChain c = parse_urdf(with(placeholder), "pad", options);
+  ASSERT_EQ(c.warnings.size(), 1u);
+  expect_contains(c.warnings[0], {"link 'pad': mass 0.001 kg with a principal moment of 0.01 kg m^2 is a radius of gyration of "
+                                  "3.16 m, more than the arm's reach (", "a placeholder inertia? It counts in the body of joint 'j2'"});
+  EXPECT_NEAR(c.chain.joints[1].body.mass, b.chain.joints[1].body.mass + 0.001, kRounding);
+}
+
+// urdfdom's own refusals name an element but no line: the line is added from the text.
+TEST(UrdfLoader, UrdfdomsRefusalsGetTheElementsLine) {
+  const std::string xml = R"(<robot name="no_base">
+    <link name="arm"/>
+    <joint name="mount" type="fixed"><parent link="base_link"/><child link="arm"/></joint>
+  </robot>)";
+  try {
+    parse_urdf(xml, "no_base", chain_options("base_link", "arm"));
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    expect_contains(e.what(), {"no_base:3: joint 'mount': not a valid URDF: ", "parent link [base_link] of joint [mount] not found"});
+  }
+}
+
 TEST(UrdfLoader, MovingBranchesOffTheBaseAreIgnored) {
   // The base does not move, so a second arm on it does not load this one.
   const std::string xml = R"(<robot name="two_arms">
