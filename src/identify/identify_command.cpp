@@ -1,5 +1,6 @@
 #include "identify/identify_command.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/error.h"
 #include "config/design.h"
 #include "identify/identify.h"
 #include "io/csv.h"
@@ -70,34 +72,55 @@ std::string effective_design(const Design& design, const IdentificationResult& r
 }
 
 // Per log: fit_<k>_<name>.{png,svg} (measured vs predicted per joint) and
-// residual_<k>_<name>.{png,svg}.
+// residual_<k>_<name>.{png,svg}. The curves are data blocks in plots.gp, each the envelope of its
+// samples over 1000 runs (a 1200 pixel wide plot): gnuplot read the whole of fit.csv once per
+// curve, joint, kind and format before (minutes for a 10 min log at 1 kHz).
 void write_plots(const std::filesystem::path& dir, const IdentificationResult& r) {
+  constexpr std::size_t kBins = 1000;
   const int n = r.layout.joints;
   std::ostringstream gp;
-  gp << "set datafile separator ','\nset key outside right top\nset grid\n";  // the key beside the curves, not on them
-  std::vector<std::pair<std::string, std::string>> logs;
-  for (const auto& f : r.identification) logs.emplace_back(f.log.name, "identification");
-  for (const auto& f : r.validation) logs.emplace_back(f.log.name, "validation");
-  const std::string csv = (dir / "fit.csv").string();
-  for (std::size_t k = 0; k < logs.size(); ++k) {
-    const std::string stem = std::to_string(k) + "_" + logs[k].first;
+  gp << "# Rendered by mrac identify; run `gnuplot plots.gp` in this folder to redraw. The curves are the\n"
+        "# envelope of fit.csv's samples (each run of samples keeps its lowest and highest).\n"
+        "set datafile separator ','\nset key outside right top\nset grid\n";  // the key beside the curves
+  std::vector<const LogFit*> fits;
+  std::vector<std::string> roles;
+  for (const auto& f : r.identification) fits.push_back(&f), roles.push_back("identification");
+  for (const auto& f : r.validation) fits.push_back(&f), roles.push_back("validation");
+  const char* const names[3] = {"measured", "predicted", "residual"};
+  for (std::size_t k = 0; k < fits.size(); ++k) {
+    const LogFit& f = *fits[k];
+    const Eigen::VectorXd predicted = f.regression.W * r.estimate.phi;
+    const auto samples = static_cast<std::size_t>(f.log.t.size());
+    std::vector<double> y(samples);
+    for (int j = 0; j < n; ++j)
+      for (int c = 0; c < 3; ++c) {
+        for (std::size_t i = 0; i < samples; ++i) {
+          const double m = f.regression.y[static_cast<Eigen::Index>(i) * n + j], p = predicted[static_cast<Eigen::Index>(i) * n + j];
+          y[i] = c == 0 ? m : c == 1 ? p : m - p;
+        }
+        gp << "$log" << k << "_joint" << j + 1 << "_" << names[c] << " << EOD\n";
+        for (std::size_t i : envelope(y.data(), samples, kBins))
+          if (std::isfinite(f.log.t[static_cast<Eigen::Index>(i)])) gp << format_number(f.log.t[static_cast<Eigen::Index>(i)]) << "," << format_number(y[i]) << "\n";
+        gp << "EOD\n";
+      }
+  }
+  for (std::size_t k = 0; k < fits.size(); ++k) {
+    const std::string name = fits[k]->log.name, stem = std::to_string(k) + "_" + name;
     for (const std::string kind : {"fit", "residual"}) {
       for (const std::string format : {"png", "svg"}) {
         if (format == "png") gp << "set terminal pngcairo size 1200," << 300 * n << "\n";
         else gp << "set terminal svg size 1200," << 300 * n << "\n";
         gp << "set output '" << (dir / (kind + "_" + stem + "." + format)).string() << "'\n";
-        gp << "set multiplot layout " << n << ",1 title '" << logs[k].first << " (" << logs[k].second << "): "
+        gp << "set multiplot layout " << n << ",1 title '" << name << " (" << roles[k] << "): "
            << (kind == "fit" ? "measured vs predicted torque" : "torque residual") << "' noenhanced\n";
         for (int j = 1; j <= n; ++j) {
-          const int meas = 3 + 3 * (j - 1), pred = meas + 1, res = meas + 2;
+          const std::string block = "$log" + std::to_string(k) + "_joint" + std::to_string(j) + "_";
           gp << "set xlabel 't [s]'\nset ylabel 'joint " << j << " [N m]'\n";
           if (kind == "fit")
-            gp << "plot '" << csv << "' every ::1 using (($1==" << k << ")?$2:1/0):(($1==" << k << ")?$" << meas
-               << ":1/0) with lines lw 1 title 'measured', '' every ::1 using (($1==" << k << ")?$2:1/0):(($1==" << k << ")?$" << pred
-               << ":1/0) with lines lw 1 title 'predicted'\n";
+            gp << "plot " << block << "measured using 1:2 with lines lw 1 title 'measured', " << block
+               << "predicted using 1:2 with lines lw 1 title 'predicted'\n";
           else
-            gp << "plot '" << csv << "' every ::1 using (($1==" << k << ")?$2:1/0):(($1==" << k << ")?$" << res
-               << ":1/0) with lines lw 1 title 'residual'\n";
+            gp << "plot " << block << "residual using 1:2 with lines lw 1 title 'residual'\n";
         }
         gp << "unset multiplot\nset output\n";
       }

@@ -1,7 +1,11 @@
 #include "io/plot.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
+#include <map>
+#include <string_view>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -67,25 +71,112 @@ std::string dash(Dash d) {
 
 std::string title_of(const std::string& t) { return t.empty() ? "notitle" : "title " + quoted(t); }
 
+// The named columns of a CSV (header line first, ',' separated, as CsvWriter writes), read in one
+// pass; a field that is not a number reads as NaN (the envelope skips it).
+std::vector<std::vector<double>> read_columns(const std::filesystem::path& csv, const std::vector<int>& indices) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<double>> out(indices.size());
+  int widest = 0;
+  for (int i : indices) widest = std::max(widest, i);
+  std::vector<std::string_view> fields;
+  while (std::getline(in, line)) {
+    fields.clear();
+    std::size_t start = 0;
+    for (int f = 1; f <= widest; ++f) {
+      const std::size_t end = std::min(line.find(',', start), line.size());
+      fields.emplace_back(line.data() + start, end - start);
+      start = end + 1;
+      if (end == line.size()) break;
+    }
+    for (std::size_t c = 0; c < indices.size(); ++c) {
+      double v = std::numeric_limits<double>::quiet_NaN();
+      const auto k = static_cast<std::size_t>(indices[c] - 1);
+      if (k < fields.size()) {
+        std::string_view f = fields[k];
+        while (!f.empty() && f.front() == ' ') f.remove_prefix(1);
+        if (std::from_chars(f.data(), f.data() + f.size(), v).ec != std::errc()) v = std::numeric_limits<double>::quiet_NaN();
+      }
+      out[c].push_back(v);
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+std::vector<std::size_t> envelope(const double* y, std::size_t n, std::size_t bins) {
+  std::vector<std::size_t> kept;
+  if (n <= 2 * bins + 2) {
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::isfinite(y[i])) kept.push_back(i);
+    return kept;
+  }
+  kept.reserve(2 * bins + 2);
+  const auto keep = [&](std::size_t i) {
+    if (std::isfinite(y[i]) && (kept.empty() || kept.back() < i)) kept.push_back(i);
+  };
+  keep(0);
+  for (std::size_t b = 0; b < bins; ++b) {
+    const std::size_t from = b * n / bins, to = (b + 1) * n / bins;
+    std::size_t lo = to, hi = to;
+    for (std::size_t i = from; i < to; ++i) {
+      if (!std::isfinite(y[i])) continue;
+      if (lo == to || y[i] < y[lo]) lo = i;
+      if (hi == to || y[i] > y[hi]) hi = i;
+    }
+    if (lo == to) continue;
+    keep(std::min(lo, hi));
+    keep(std::max(lo, hi));
+  }
+  keep(n - 1);
+  return kept;
+}
 
 bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
 std::string plot_script(const std::filesystem::path& dir, const PlotSpec& spec) {
   if (spec.series.empty()) throw std::runtime_error("plot " + spec.name + ": no series");
   std::ostringstream data, plot, head;
+  // Each large file's columns, read once for all its series.
+  std::map<std::string, std::map<int, std::vector<double>>> large;
+  {
+    std::map<std::string, std::vector<int>> wanted;
+    for (const PlotSeries& s : spec.series)
+      if (!s.file.empty() && !s.points)
+        for (const std::string* c : {&s.x_column, &s.y_column}) wanted[s.file].push_back(column_index(dir / s.file, *c));
+    for (auto& [file, indices] : wanted) {
+      std::vector<std::vector<double>> columns = read_columns(dir / file, indices);
+      if (columns.empty() || columns[0].size() <= 2 * kPlotBins + 2) continue;
+      for (std::size_t c = 0; c < indices.size(); ++c) large[file][indices[c]] = std::move(columns[c]);
+    }
+  }
   int next_colour = 1;
   for (std::size_t i = 0; i < spec.series.size(); ++i) {
     const PlotSeries& s = spec.series[i];
     std::string source, x = "1", y = "2";
+    const auto write_block = [&](const std::vector<double>& xs, const std::vector<double>& ys, const std::vector<std::size_t>& at) {
+      const std::string block = "$series" + std::to_string(i + 1);
+      data << block << " << EOD\nx,y\n";  // a header line, as the CSV files have
+      for (std::size_t k : at) data << number(xs[k]) << "," << number(ys[k]) << "\n";
+      data << "EOD\n";
+      source = block;
+    };
     if (s.file.empty()) {
       if (s.x.size() != s.y.size() || s.x.empty())
         throw std::runtime_error("plot " + spec.name + ": inline series " + s.title + " needs as many x as y values");
-      const std::string block = "$series" + std::to_string(i + 1);
-      data << block << " << EOD\nx,y\n";  // a header line, as the CSV files have
-      for (std::size_t k = 0; k < s.x.size(); ++k) data << number(s.x[k]) << "," << number(s.y[k]) << "\n";
-      data << "EOD\n";
-      source = block;
+      std::vector<std::size_t> all(s.x.size());
+      for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+      write_block(s.x, s.y, all);
+    } else if (const auto it = large.find(s.file); it != large.end() && !s.points) {
+      const std::vector<double>& xs = it->second.at(column_index(dir / s.file, s.x_column));
+      const std::vector<double>& ys = it->second.at(column_index(dir / s.file, s.y_column));
+      std::vector<std::size_t> at = envelope(ys.data(), ys.size());
+      at.erase(std::remove_if(at.begin(), at.end(), [&](std::size_t k) { return !std::isfinite(xs[k]); }), at.end());
+      data << "# " << s.file << " " << s.y_column << ": " << ys.size() << " rows, drawn as their envelope over "
+           << kPlotBins << " runs (" << at.size() << " points)\n";
+      write_block(xs, ys, at);
     } else {
       const auto csv = dir / s.file;
       source = quoted(s.file);

@@ -2,6 +2,7 @@
 // beside the images, so a figure can be re-rendered or edited by hand.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -54,7 +55,17 @@ struct PlotSpec {
 
 bool gnuplot_available();
 
+// A curve of n points (x ascending) drawn at a plot's width loses nothing if each of `bins`
+// runs of consecutive points keeps its lowest and highest (a spike stays a spike): the
+// indices kept, ascending, the first and last point among them; at most 2 bins + 2. Points
+// whose y is not finite are skipped. n <= 2 bins + 2: every index.
+constexpr std::size_t kPlotBins = 2000;
+std::vector<std::size_t> envelope(const double* y, std::size_t n, std::size_t bins = kPlotBins);
+
 // The gnuplot script render_plot writes (CSV files are read from `dir` for their column indices).
+// A series from a CSV of more than 2 kPlotBins + 2 rows is written into the script as its
+// envelope (a data block), so that gnuplot neither parses the file once per series and terminal
+// nor draws more points than the plot has pixels (a 10 min log at 1 kHz took minutes).
 std::string plot_script(const std::filesystem::path& dir, const PlotSpec& spec);
 
 // Writes <dir>/<name>.gp and renders PNG and SVG. Returns false (and renders nothing) when

@@ -72,6 +72,11 @@ TEST(IdentifyCommand, WritesIdentifiedJsonReportFitAndPlots) {
   EXPECT_NEAR(fit.columns[2][10] - fit.columns[3][10], fit.columns[4][10], 1e-12);
   EXPECT_NE(read_text(out + "/report.md").find("| arm | identification |"), std::string::npos);
   if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    // The curves are data blocks in the script (each log's envelope), not reads of fit.csv.
+    const std::string script = read_text(out + "/plots.gp");
+    for (const char* block : {"$log0_joint1_measured << EOD", "$log0_joint2_predicted << EOD", "$log1_joint2_residual << EOD"})
+      EXPECT_NE(script.find(block), std::string::npos) << block;
+    EXPECT_EQ(script.find("every ::1"), std::string::npos);
     for (const char* f : {"fit_0_arm.png", "fit_0_arm.svg", "residual_0_arm.png", "residual_0_arm.svg", "fit_1_val.png",
                           "residual_1_val.svg"}) {
       EXPECT_TRUE(fs::exists(out + "/" + f)) << f;

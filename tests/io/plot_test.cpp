@@ -4,9 +4,13 @@
 // stage boundary; metrics.json's payload entry. The scripts are read, not the images.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <regex>
 #include <set>
 #include <string>
@@ -141,6 +145,68 @@ TEST(PlotScript, RefusesAMissingColumnAndMismatchedPoints) {
   s.x = {0, 1};
   s.y = {0};
   EXPECT_THROW(plot_script(dir, {"bad", "T", "x", "y", {s}}), std::runtime_error);
+}
+
+// The envelope keeps, in order, the first and last point and every run's lowest and highest, and
+// nothing else: checked against the runs recomputed here, on noise with spikes and NaNs. A short
+// curve is kept whole (its non-finite points aside).
+TEST(PlotEnvelope, KeepsEveryRunsExtremesInOrder) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const std::size_t n = 100003, bins = 700;
+  std::vector<double> y(n);
+  for (std::size_t i = 0; i < n; ++i) y[i] = std::sin(1e-4 * static_cast<double>(i)) + 0.1 * noise(rng);
+  y[4321] = 50, y[77777] = -50, y[10] = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<std::size_t> kept = envelope(y.data(), n, bins);
+  ASSERT_LE(kept.size(), 2 * bins + 2);
+  EXPECT_TRUE(std::is_sorted(kept.begin(), kept.end()));
+  EXPECT_EQ(std::adjacent_find(kept.begin(), kept.end()), kept.end());  // no index twice
+  EXPECT_EQ(kept.front(), 0u);
+  EXPECT_EQ(kept.back(), n - 1);
+  const std::set<std::size_t> in(kept.begin(), kept.end());
+  EXPECT_TRUE(in.count(4321) && in.count(77777)) << "the spikes";
+  EXPECT_FALSE(in.count(10)) << "a NaN";
+  for (std::size_t b = 0; b < bins; ++b) {
+    const std::size_t from = b * n / bins, to = (b + 1) * n / bins;
+    std::size_t lo = from, hi = from;
+    for (std::size_t i = from; i < to; ++i) {
+      if (!std::isfinite(y[i])) continue;
+      if (!std::isfinite(y[lo]) || y[i] < y[lo]) lo = i;
+      if (!std::isfinite(y[hi]) || y[i] > y[hi]) hi = i;
+    }
+    EXPECT_TRUE(in.count(lo) && in.count(hi)) << "run " << b;
+  }
+  const std::size_t inside = static_cast<std::size_t>(std::count_if(kept.begin(), kept.end(), [&](std::size_t i) {
+    return i != 0 && i != n - 1;
+  }));
+  EXPECT_LE(inside, 2 * bins);
+  std::vector<double> shorter(y.begin(), y.begin() + 1000);
+  EXPECT_EQ(envelope(shorter.data(), shorter.size(), bins).size(), 999u);  // all but the NaN
+}
+
+// A series from a long CSV is drawn from a data block of its envelope, not from the file (which
+// gnuplot would parse once per series and terminal); a short one is still read from the file.
+TEST(PlotScript, ALongFileIsDrawnAsItsEnvelope) {
+  const std::string dir = temp_dir("plot_script_long");
+  std::string text = "t,a,b\n";
+  for (int i = 0; i < 30000; ++i) text += std::to_string(0.001 * i) + "," + std::to_string(i % 97) + "," + std::to_string(-i % 13) + "\n";
+  write_text(dir + "/long.csv", text);
+  write_text(dir + "/short.csv", "t,a\n0,1\n1,2\n");
+  const std::string script = plot_script(
+      dir, {"p", "T", "x", "y", {{"long.csv", "t", "a", "a"}, {"long.csv", "t", "b", "b"}, {"short.csv", "t", "a", "s"}}});
+  EXPECT_EQ(script.find("\"long.csv\" using"), std::string::npos) << "long.csv is read by gnuplot";
+  EXPECT_NE(script.find("\"short.csv\" using 1:2"), std::string::npos);
+  EXPECT_NE(script.find("# long.csv a: 30000 rows, drawn as their envelope over 2000 runs"), std::string::npos);
+  const auto a = data_block(script, "$series1"), b = data_block(script, "$series2");
+  ASSERT_GT(a.size(), 100u);
+  EXPECT_LE(a.size(), 2 * kPlotBins + 2);
+  EXPECT_EQ(a.front().first, 0.0);
+  EXPECT_NEAR(a.back().first, 29.999, 1e-9);
+  double highest = 0, lowest = 0;
+  for (const auto& [x, v] : a) highest = std::max(highest, v);
+  for (const auto& [x, v] : b) lowest = std::min(lowest, v);
+  EXPECT_EQ(highest, 96.0);
+  EXPECT_EQ(lowest, -12.0);
 }
 
 // --- What simulate draws ---
