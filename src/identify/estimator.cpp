@@ -160,19 +160,25 @@ Regression build_regression(const RobotModel& model, const ParameterLayout& l, c
   return r;
 }
 
-Regression stack(const std::vector<Regression>& parts) {
-  Eigen::Index rows = 0, cols = parts.empty() ? 0 : parts.front().W.cols();
-  for (const auto& p : parts) rows += p.W.rows();
+Regression stack(const std::vector<const Regression*>& parts) {
+  Eigen::Index rows = 0, cols = parts.empty() ? 0 : parts.front()->W.cols();
+  for (const auto* p : parts) rows += p->W.rows();
   Regression r;
   r.W.resize(rows, cols);
   r.y.resize(rows);
   Eigen::Index at = 0;
-  for (const auto& p : parts) {
-    r.W.middleRows(at, p.W.rows()) = p.W;
-    r.y.segment(at, p.y.size()) = p.y;
-    at += p.W.rows();
+  for (const auto* p : parts) {
+    r.W.middleRows(at, p->W.rows()) = p->W;
+    r.y.segment(at, p->y.size()) = p->y;
+    at += p->W.rows();
   }
   return r;
+}
+
+Regression stack(const std::vector<Regression>& parts) {
+  std::vector<const Regression*> pointers;
+  for (const auto& p : parts) pointers.push_back(&p);
+  return stack(pointers);
 }
 
 LeastSquares least_squares(const Regression& r) {
@@ -180,14 +186,32 @@ LeastSquares least_squares(const Regression& r) {
   ls.rows = r.W.rows();
   ls.scales = column_scales(r.W);
   ls.y_squared = r.y.squaredNorm();
-  // One QR of the column-scaled regressor, in place in its only copy: a long log's W is large.
-  Eigen::MatrixXd scaled = r.W * ls.scales.cwiseInverse().asDiagonal();
-  Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(scaled);
-  const Eigen::Index m = std::min(r.W.cols(), r.W.rows());
-  ls.R = Eigen::MatrixXd::Zero(r.W.cols(), r.W.cols());
-  ls.R.topRows(m) = qr.matrixQR().topRows(m).triangularView<Eigen::Upper>();
-  ls.qty = Eigen::VectorXd::Zero(r.W.cols());
-  ls.qty.head(m) = (qr.householderQ().transpose() * r.y).head(m);
+  const Eigen::Index cols = r.W.cols(), rows = r.W.rows();
+  ls.R = Eigen::MatrixXd::Zero(cols, cols);
+  ls.qty = Eigen::VectorXd::Zero(cols);
+  const Eigen::VectorXd inverse = ls.scales.cwiseInverse();
+  // The first block alone, then each next one under the R so far: [R; W_b S^-1] = Q' R', and
+  // Q'^T [Q^T y; y_b] gives the new Q^T y. Householder QR of the column-scaled rows throughout.
+  Eigen::Index done = 0, m = 0;  // rows folded in; rows of R in use (< cols while few rows)
+  Eigen::MatrixXd block;
+  Eigen::VectorXd rhs;
+  while (done < rows || done == 0) {
+    const Eigen::Index take = std::min(kQrBlockRows, rows - done);
+    block.resize(m + take, cols);
+    rhs.resize(m + take);
+    block.topRows(m) = ls.R.topRows(m);
+    rhs.head(m) = ls.qty.head(m);
+    block.bottomRows(take) = r.W.middleRows(done, take) * inverse.asDiagonal();
+    rhs.tail(take) = r.y.segment(done, take);
+    Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(block);
+    m = std::min(cols, m + take);
+    ls.R.setZero();
+    ls.R.topRows(m) = qr.matrixQR().topRows(m).triangularView<Eigen::Upper>();
+    ls.qty.setZero();
+    ls.qty.head(m) = (qr.householderQ().transpose() * rhs).head(m);
+    done += take;
+    if (rows == 0) break;
+  }
   return ls;
 }
 
@@ -366,8 +390,15 @@ Estimate estimate_parameters(const Regression& r, const ParameterLayout& layout,
 }
 
 double correlation_factor(const std::vector<Regression>& parts, int joints, const Eigen::VectorXd& phi) {
+  std::vector<const Regression*> pointers;
+  for (const auto& p : parts) pointers.push_back(&p);
+  return correlation_factor(pointers, joints, phi);
+}
+
+double correlation_factor(const std::vector<const Regression*>& parts, int joints, const Eigen::VectorXd& phi) {
   double weighted = 0, weight = 0;
-  for (const auto& part : parts) {
+  for (const auto* p : parts) {
+    const Regression& part = *p;
     const Eigen::VectorXd residual = part.y - part.W * phi;
     const Eigen::Index N = residual.size() / joints;
     for (int j = 0; j < joints; ++j) {

@@ -44,6 +44,7 @@ void regression_rows(const RobotModel& model, const ParameterLayout& layout, con
                      const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd, Eigen::MatrixXd& Y,
                      Eigen::Ref<RowMatrix> rows);
 Regression stack(const std::vector<Regression>& parts);
+Regression stack(const std::vector<const Regression*>& parts);  // the same, without copying the parts first
 
 // The least-squares problem of a regression reduced once: W S^-1 = Q R with S the column norms
 // (m x m R), and Q^T y. Everything below that needs a factorization of W takes it from here, so a
@@ -55,6 +56,10 @@ struct LeastSquares {
   Eigen::VectorXd qty;      // first m entries of Q^T y
   double y_squared = 0;     // ||y||^2
 };
+// Row blocks of kQrBlockRows are folded into R one after the other (R and Q^T y updated by a QR
+// of [R; block]), so that no copy of a long log's W is made; a W of at most that many rows is
+// one QR, as before.
+constexpr Eigen::Index kQrBlockRows = 65536;
 LeastSquares least_squares(const Regression& r);
 
 // How well the stacked regressor excites phi: SVD of W with unit-norm columns.
@@ -110,6 +115,7 @@ Metrics evaluate(const Regression& r, int joints, const Eigen::VectorXd& phi);
 // most 1000), averaged over logs and joints weighted by samples; >= 1. White residuals give ~1;
 // low-pass filtered residuals about the number of samples per filter time constant.
 double correlation_factor(const std::vector<Regression>& parts, int joints, const Eigen::VectorXd& phi);
+double correlation_factor(const std::vector<const Regression*>& parts, int joints, const Eigen::VectorXd& phi);
 
 // The m x m triangular factor R of W = QR and the first m entries of Q^T y: the same least-
 // squares problem as r, up to a constant in the cost.

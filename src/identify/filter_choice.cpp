@@ -53,7 +53,6 @@ Eigen::VectorXd torque_rows(const ProcessedLog& log) {
   return y;
 }
 
-Regression stack_all(const std::vector<Regression>& parts) { return parts.size() == 1 ? parts.front() : stack(parts); }
 
 std::string list_hz(const std::vector<double>& v) {
   std::string out;
@@ -160,7 +159,10 @@ CutoffSelection select_cutoff(const std::vector<const RawLog*>& identification, 
       held.push_back(select_samples(r, masks[k], true, n));
       refs.push_back(select_entries(reference_y[k], masks[k], true, n));
     }
-    const Regression train = stack_all(training), test = stack_all(held);
+    Regression joined_train, joined_test;  // one log's used in place
+    if (training.size() > 1) joined_train = stack(training), joined_test = stack(held);
+    const Regression& train = training.size() == 1 ? training.front() : joined_train;
+    const Regression& test = held.size() == 1 ? held.front() : joined_test;
     Eigen::Index rows = 0;
     for (const auto& r : refs) rows += r.size();
     ref_parts.resize(rows);
@@ -204,7 +206,9 @@ FilterSensitivity filter_sensitivity(const std::vector<const RawLog*>& identific
   std::vector<Regression> parts;
   for (const RawLog* log : identification)
     parts.push_back(build_regression(*setup.model, setup.layout, setup.friction, process_log(*log, second, setup.min_samples)));
-  const Regression stacked = stack_all(parts);
+  Regression joined;  // one log's regression is used in place: a long log's W is large
+  if (parts.size() > 1) joined = stack(parts);
+  const Regression& stacked = parts.size() == 1 ? parts.front() : joined;
   const LeastSquares least = least_squares(stacked);
   const Estimate second_fit = refit(stacked, setup, &least, &phi);
   f.computed = true;

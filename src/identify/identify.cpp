@@ -297,9 +297,13 @@ IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
   result.preprocessing_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - result.cutoff_selection_seconds;
 
-  std::vector<Regression> parts;
-  for (const auto& f : result.identification) parts.push_back(f.regression);
-  const Regression stacked = parts.size() == 1 ? parts.front() : stack(parts);
+  // The logs' regressions in place: a long log's W is the largest thing here (a 6-joint arm's
+  // 10 minutes at 1 kHz: 1.5 GB), so it is not copied for one log.
+  std::vector<const Regression*> parts;
+  for (const auto& f : result.identification) parts.push_back(&f.regression);
+  Regression joined;
+  if (parts.size() > 1) joined = stack(parts);
+  const Regression& stacked = parts.size() == 1 ? *parts.front() : joined;
 
   const LeastSquares least = least_squares(stacked);
   result.excitation = analyze_excitation(least, layout.names);
