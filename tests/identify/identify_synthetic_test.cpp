@@ -2,11 +2,14 @@
 // derivatives, tau = Y theta + friction + armature), so that the truth is known exactly.
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
 #include <limits>
+#include <random>
 
 #include <cmath>
 
 #include "config/design.h"
+#include "identify/estimator.h"
 #include "identify/identify.h"
 #include "identify/synthetic_log.h"
 #include "io/csv.h"
@@ -340,6 +343,50 @@ TEST(IdentifySynthetic, UnitScalesAndATorqueOffsetGiveTheExactFit) {
   ASSERT_GE(r.layout.offset[0], 0);
   EXPECT_EQ(r.layout.offset[1], -1);
   EXPECT_NEAR(r.estimate.phi[r.layout.offset[0]], kBias, 1e-6);
+}
+
+}  // namespace
+}  // namespace mrac::testing
+
+namespace mrac::testing {
+namespace {
+
+// The least-squares reduction of a regression longer than one QR block (three blocks and a
+// part) against one Householder QR of the whole column-scaled W: the same normal matrix R^T R and
+// the same solution R^-1 Q^T y, and the same ||y||^2. The columns have scales from 1e-2 to 1e2
+// (cond(W S^-1) about 10): 1e-12 relative leaves room for the blocks' other order of rounding.
+TEST(LeastSquares, BlocksFoldIntoTheFactorOfTheWholeRegression) {
+  constexpr double kSameFactor = 1e-12;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Eigen::Index rows = 3 * identify::kQrBlockRows + 1234, cols = 9;
+  identify::Regression r;
+  r.W.resize(rows, cols);
+  r.y.resize(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    for (Eigen::Index k = 0; k < cols; ++k) r.W(i, k) = std::pow(10.0, static_cast<double>(k % 5) - 2) * (g(rng) + (k == 0 ? 1 : 0));
+    r.y[i] = r.W.row(i).sum() + 0.01 * g(rng);
+  }
+  const identify::LeastSquares ls = identify::least_squares(r);
+  const Eigen::MatrixXd scaled = r.W * ls.scales.cwiseInverse().asDiagonal();
+  const Eigen::HouseholderQR<Eigen::MatrixXd> whole(scaled);
+  const Eigen::MatrixXd R = whole.matrixQR().topRows(cols).triangularView<Eigen::Upper>();
+  const Eigen::VectorXd qty = (whole.householderQ().transpose() * r.y).head(cols);
+  const Eigen::MatrixXd normal = R.transpose() * R, blocked = ls.R.transpose() * ls.R;
+  EXPECT_LE((blocked - normal).norm(), kSameFactor * normal.norm());
+  const Eigen::VectorXd x = R.triangularView<Eigen::Upper>().solve(qty);
+  const Eigen::VectorXd xb = ls.R.triangularView<Eigen::Upper>().solve(ls.qty);
+  EXPECT_LE((xb - x).norm(), kSameFactor * x.norm()) << "whole: " << x.transpose() << "\nblocks: " << xb.transpose();
+  EXPECT_EQ(ls.rows, rows);
+  EXPECT_NEAR(ls.y_squared, r.y.squaredNorm(), 1e-12 * r.y.squaredNorm());
+  // One block: the single QR itself, bit for bit.
+  identify::Regression small;
+  small.W = r.W.topRows(1000);
+  small.y = r.y.head(1000);
+  const identify::LeastSquares one = identify::least_squares(small);
+  const Eigen::MatrixXd small_scaled = small.W * one.scales.cwiseInverse().asDiagonal();
+  const Eigen::HouseholderQR<Eigen::MatrixXd> direct(small_scaled);
+  EXPECT_EQ(Eigen::MatrixXd(one.R), Eigen::MatrixXd(direct.matrixQR().topRows(cols).triangularView<Eigen::Upper>()));
 }
 
 }  // namespace
