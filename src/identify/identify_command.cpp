@@ -110,7 +110,7 @@ void write_plots(const std::filesystem::path& dir, const IdentificationResult& r
       for (const std::string format : {"png", "svg"}) {
         if (format == "png") gp << "set terminal pngcairo size 1200," << 300 * n << "\n";
         else gp << "set terminal svg size 1200," << 300 * n << "\n";
-        gp << "set output '" << (dir / (kind + "_" + stem + "." + format)).string() << "'\n";
+        gp << "set output '" << kind << "_" << stem << "." << format << "'\n";  // in the folder: redraws there
         gp << "set multiplot layout " << n << ",1 title '" << name << " (" << roles[k] << "): "
            << (kind == "fit" ? "measured vs predicted torque" : "torque residual") << "' noenhanced\n";
         for (int j = 1; j <= n; ++j) {
@@ -128,7 +128,10 @@ void write_plots(const std::filesystem::path& dir, const IdentificationResult& r
   }
   const auto script = dir / "plots.gp";
   write_text(script, gp.str());
-  const std::string cmd = "gnuplot '" + script.string() + "' >/dev/null 2>'" + (dir / "gnuplot.log").string() + "'";
+  std::string quoted = "'";  // the folder as one shell word
+  for (char c : dir.string()) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  quoted += "'";
+  const std::string cmd = "cd " + quoted + " && gnuplot plots.gp >/dev/null 2>gnuplot.log";
   if (std::system(cmd.c_str()) != 0)
     std::cerr << "mrac identify: note: gnuplot failed (see gnuplot.log); the data are in fit.csv\n";
   else

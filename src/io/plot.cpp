@@ -156,10 +156,16 @@ std::string plot_script(const std::filesystem::path& dir, const PlotSpec& spec) 
   for (std::size_t i = 0; i < spec.series.size(); ++i) {
     const PlotSeries& s = spec.series[i];
     std::string source, x = "1", y = "2";
-    const auto write_block = [&](const std::vector<double>& xs, const std::vector<double>& ys, const std::vector<std::size_t>& at) {
+    // gaps[k]: points before k whose x or y is not finite; where some lie between two points
+    // kept, a blank line breaks the curve, as gnuplot breaks it at such a row of the file.
+    const auto write_block = [&](const std::vector<double>& xs, const std::vector<double>& ys, const std::vector<std::size_t>& at,
+                                 const std::vector<std::size_t>* gaps) {
       const std::string block = "$series" + std::to_string(i + 1);
       data << block << " << EOD\nx,y\n";  // a header line, as the CSV files have
-      for (std::size_t k : at) data << number(xs[k]) << "," << number(ys[k]) << "\n";
+      for (std::size_t j = 0; j < at.size(); ++j) {
+        if (gaps && j > 0 && (*gaps)[at[j]] != (*gaps)[at[j - 1] + 1]) data << "\n";
+        data << number(xs[at[j]]) << "," << number(ys[at[j]]) << "\n";
+      }
       data << "EOD\n";
       source = block;
     };
@@ -168,15 +174,19 @@ std::string plot_script(const std::filesystem::path& dir, const PlotSpec& spec) 
         throw std::runtime_error("plot " + spec.name + ": inline series " + s.title + " needs as many x as y values");
       std::vector<std::size_t> all(s.x.size());
       for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
-      write_block(s.x, s.y, all);
+      write_block(s.x, s.y, all, nullptr);
     } else if (const auto it = large.find(s.file); it != large.end() && !s.points) {
       const std::vector<double>& xs = it->second.at(column_index(dir / s.file, s.x_column));
-      const std::vector<double>& ys = it->second.at(column_index(dir / s.file, s.y_column));
-      std::vector<std::size_t> at = envelope(ys.data(), ys.size());
-      at.erase(std::remove_if(at.begin(), at.end(), [&](std::size_t k) { return !std::isfinite(xs[k]); }), at.end());
+      std::vector<double> ys = it->second.at(column_index(dir / s.file, s.y_column));
+      std::vector<std::size_t> gaps(ys.size() + 1, 0);
+      for (std::size_t k = 0; k < ys.size(); ++k) {
+        if (!std::isfinite(xs[k])) ys[k] = std::numeric_limits<double>::quiet_NaN();  // a row not drawn
+        gaps[k + 1] = gaps[k] + !std::isfinite(ys[k]);
+      }
+      const std::vector<std::size_t> at = envelope(ys.data(), ys.size());
       data << "# " << s.file << " " << s.y_column << ": " << ys.size() << " rows, drawn as their envelope over "
            << kPlotBins << " runs (" << at.size() << " points)\n";
-      write_block(xs, ys, at);
+      write_block(xs, ys, at, &gaps);
     } else {
       const auto csv = dir / s.file;
       source = quoted(s.file);

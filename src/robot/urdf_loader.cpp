@@ -16,6 +16,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string_view>
@@ -243,15 +244,15 @@ class CapturedLog : public console_bridge::OutputHandler {
 // urdfdom names the element it refuses ("... of joint [arm_joint] not found") but not its line:
 // the line from the tinyxml2 pass, when the text names a joint or a link of the file.
 std::string where_urdfdom_points(const std::string& source, const std::string& text, const ElementLines& lines) {
-  for (const auto& [kind, table] : {std::pair{"joint", &lines.joint}, std::pair{"link", &lines.link}}) {
-    const std::string key = std::string(kind) + " [";
-    const std::size_t at = text.find(key);
-    if (at == std::string::npos) continue;
-    const std::size_t end = text.find(']', at + key.size());
-    if (end == std::string::npos) continue;
-    const std::string name = text.substr(at + key.size(), end - at - key.size());
-    if (const auto it = table->find(name); it != table->end())
-      return source + ":" + std::to_string(it->second) + ": " + kind + " '" + name + "'";
+  // "joint [j]", "Joint [j]", "joint  [j]", "for Link [l]": the first element named, either kind.
+  static const std::regex named(R"((joint|link)\s*\[([^\]]+)\])", std::regex::icase);
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), named); it != std::sregex_iterator(); ++it) {
+    std::string kind = (*it)[1];
+    std::transform(kind.begin(), kind.end(), kind.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const std::map<std::string, int>& table = kind == "joint" ? lines.joint : lines.link;
+    const std::string name = (*it)[2];
+    if (const auto at = table.find(name); at != table.end())
+      return source + ":" + std::to_string(at->second) + ": " + kind + " '" + name + "'";
   }
   return source;
 }
@@ -405,6 +406,8 @@ class Extractor {
                (std::any_of(path.begin(), path.end(), [&](const auto& j) { return position_.count(j->name) > 0; })
                     ? std::string(" (every one is locked: ") + options_.locked_where + ")"
                     : std::string()));
+    find_loose(path, moving);
+    refuse_loose();  // before any body's rules: the lock to write comes first
     UrdfChain result;
     ChainDescription& chain = result.chain;
     chain.source = source_;
@@ -428,7 +431,6 @@ class Extractor {
     }
     chain.tip_R = before.R;
     chain.tip_p = before.p;
-    refuse_loose();
     warn_implausible(chain);
     for (const auto& [name, position] : options_.locked)
       if (!met_.count(name))
@@ -569,14 +571,28 @@ class Extractor {
     body.poses[link.name] = pose;
     add_inertial(link, pose, moved_link, body);
     for (const urdf::JointSharedPtr& child : link.child_joints) {
+      if (child.get() == next) continue;  // (find_loose() refused every joint that moves here)
+      add_link(*model_.getLink(child->child_link_name), pose * fixed_pose(*child), next, false, body);
+    }
+  }
+
+  // Every unlocked moving joint on the bodies the chain moves, and below them (a finger's tip
+  // joint under its finger joint): all of them go into one refusal. Floating and planar joints
+  // there are refused at once.
+  void find_loose(const std::vector<urdf::JointConstSharedPtr>& path, const std::vector<std::size_t>& moving) {
+    for (std::size_t i = 0; i < moving.size(); ++i) {
+      const urdf::Joint* next = i + 1 < moving.size() ? path[moving[i + 1]].get() : nullptr;
+      find_loose_below(*model_.getLink(path[moving[i]]->child_link_name), next);
+    }
+  }
+  void find_loose_below(const urdf::Link& link, const urdf::Joint* next) {
+    for (const urdf::JointSharedPtr& child : link.child_joints) {
       if (child.get() == next) continue;
       met_.insert(child->name);
-      if (child->type != urdf::Joint::FIXED && !position_.count(child->name)) {
-        if (!is_moving(child->type)) refuse_unlockable(*child, link);
-        loose_.push_back({child.get(), link.name});  // refused with the others at the end
-        continue;
-      }
-      add_link(*model_.getLink(child->child_link_name), pose * fixed_pose(*child), next, false, body);
+      const bool loose = child->type != urdf::Joint::FIXED && !position_.count(child->name);
+      if (loose && !is_moving(child->type)) refuse_unlockable(*child, link);
+      if (loose) loose_.push_back({child.get(), link.name});
+      find_loose_below(*model_.getLink(child->child_link_name), next);
     }
   }
 
@@ -604,9 +620,14 @@ class Extractor {
       total = k ? combined(total, body.parts[k].inertia) : body.parts[k].inertia;
     for (const Body::Part& part : body.parts) {
       if (const std::string why = physical_inertia_violation(part.inertia, kInertiaTolerance); !why.empty()) {
+        // Its share of the body's inertia about the body's centre (the parallel-axis term
+        // included: a milligram 10 m off is not negligible).
+        const Eigen::Vector3d d = part.inertia.com - total.com;
+        const Eigen::Matrix3d share =
+            part.inertia.inertia + part.inertia.mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
         const double scale = total.inertia.trace();
         if (!part.moved && total.mass > 0 && scale > 0 && std::abs(part.inertia.mass) <= kNegligible * total.mass &&
-            part.inertia.inertia.cwiseAbs().maxCoeff() <= kNegligible * scale) {
+            share.allFinite() && share.cwiseAbs().maxCoeff() <= kNegligible * scale) {
           warnings_.push_back(link_where(source_, part.link) + ": " + why + ", but negligible beside the body of joint '" +
                               joint.name + "' (" + format_number(part.inertia.mass) + " of its " +
                               three_digits(total.mass) + " kg): left out");
@@ -653,8 +674,11 @@ class Extractor {
     else
       text = "branches off the chain at link '" + at + "': only serial chains are supported";
     std::string others;
-    for (std::size_t k = 1; k < loose_.size(); ++k)
-      others += std::string(k > 1 ? ", " : "") + "'" + loose_[k].first->name + "'" + line_of(loose_[k].first->name);
+    for (std::size_t k = 1; k < loose_.size(); ++k) {
+      const std::string& from = loose_[k].second;
+      const std::string where = past_tip(*model_.getLink(from)) ? "past the tip" : "off the chain at link '" + from + "'";
+      others += std::string(k > 1 ? ", " : "") + "'" + loose_[k].first->name + "' (" + line_of(loose_[k].first->name) + where + ")";
+    }
     if (!others.empty()) text += "; so do joint" + std::string(loose_.size() > 2 ? "s " : " ") + others;
     fail(joint_where(source_, first->name),
          text + "; to carry " + (loose_.size() > 1 ? "all their bodies" : "them") +
@@ -665,8 +689,9 @@ class Extractor {
   // its joints' and tip's offsets) cannot be a link of it: a placeholder inertia (0.01 kg m^2 on
   // 1 g), which still counts in its body. Warned, not refused: the numbers may be meant.
   void warn_implausible(const ChainDescription& chain) {
-    double reach = chain.tip_p.norm();
-    for (const ChainJoint& j : chain.joints) reach += j.origin_p.norm();
+    double reach = chain.tip_p.norm(), farthest = 0;
+    for (const ChainJoint& j : chain.joints) reach += j.origin_p.norm(), farthest = std::max(farthest, j.body.com.norm());
+    reach += farthest;  // a body past the last joint reaches beyond the tip frame (a pendulum's rod)
     for (const Gyration& g : gyration_) {
       const double radius = std::sqrt(g.moment / g.mass);
       if (radius > std::max(reach, 0.1))
@@ -680,33 +705,29 @@ class Extractor {
   std::string line_of(const std::string& joint) const {
     if (!t_lines) return "";
     const auto it = t_lines->joint.find(joint);
-    return it == t_lines->joint.end() ? "" : " (line " + std::to_string(it->second) + ")";
+    return it == t_lines->joint.end() ? "" : "line " + std::to_string(it->second) + ", ";
   }
 
-  // The locked_joints object that holds every loose joint: each at 0 (or its limit nearest 0),
-  // a mimic left to its leader when that is locked with them; a mimic of a joint on the chain
-  // named with it (its lock would have to follow that joint).
+  // The whole locked_joints object to write: the locks given, then every loose joint at 0 (or its
+  // limit nearest 0), a mimic left out when its leader is locked with them (it follows), one of a
+  // joint the chain moves (or never meets) locked itself, said.
   std::string lock_hint() const {
     std::set<std::string> held;
     for (const auto& l : loose_) held.insert(l.first->name);
     std::string entries, notes, units;
+    const auto add = [&](const std::string& name, double value) {
+      entries += std::string(entries.empty() ? "" : ", ") + "\"" + name + "\": " + format_number(value);
+      const urdf::JointConstSharedPtr j = model_.getJoint(name);
+      const std::string unit = j && j->type == urdf::Joint::PRISMATIC ? "m" : "rad";
+      if (units.find(unit) == std::string::npos) units += (units.empty() ? "" : ", ") + unit;
+    };
+    for (const auto& [name, value] : options_.locked) add(name, value);
     for (const auto& [joint, at] : loose_) {
       if (joint->mimic && (held.count(joint->mimic->joint_name) || position_.count(joint->mimic->joint_name))) continue;
-      if (joint->mimic) {
-        const urdf::JointConstSharedPtr leader = model_.getJoint(joint->mimic->joint_name);
-        if (!leader || !met_.count(leader->name) || !moves(*leader)) {  // a leader elsewhere: lock it
-          notes += " ('" + joint->name + "' mimics joint '" + joint->mimic->joint_name + "', whose lock it follows)";
-          entries += std::string(entries.empty() ? "" : ", ") + "\"" + joint->mimic->joint_name + "\": ...";
-          continue;
-        }
-        notes += " ('" + joint->name + "' mimics joint '" + leader->name + "', which the chain moves: locked, it no longer "
-                 "follows it)";
-      }
-      const double value = joint->limits && joint->limits->lower <= 0 && joint->limits->upper >= 0 ? 0.0
-                           : joint->limits ? joint->limits->lower : 0.0;
-      entries += std::string(entries.empty() ? "" : ", ") + "\"" + joint->name + "\": " + format_number(value);
-      const std::string unit = joint->type == urdf::Joint::PRISMATIC ? "m" : "rad";
-      if (units.find(unit) == std::string::npos) units += (units.empty() ? "" : ", ") + unit;
+      if (joint->mimic)
+        notes += " ('" + joint->name + "' mimics joint '" + joint->mimic->joint_name + "', which it no longer follows locked)";
+      add(joint->name, joint->limits && joint->limits->lower <= 0 && joint->limits->upper >= 0 ? 0.0
+                       : joint->limits ? joint->limits->lower : 0.0);
     }
     return options_.locked_where + " {" + entries + "}" + (units.empty() ? "" : " [" + units + "]") + notes;
   }

@@ -1,6 +1,7 @@
 #include "sim/simulator.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <boost/numeric/odeint.hpp>
 #include <boost/random/normal_distribution.hpp>
@@ -61,35 +62,35 @@ double quantize(double x, double step) { return step > 0 ? step * std::round(x /
 
 // The plant's D(q) must be positive definite, or its accelerations are undefined: a chain
 // accepted with allow_nonphysical_inertia can have joints that move no inertia at all (a URDF
-// without <inertial>s, kinematics only: fine to identify from, not to simulate). Checked at q0 and
-// at a second configuration away from it (a singular D at q0 alone: a body on a joint's axis).
+// without <inertial>s, kinematics only: fine to identify from, not to simulate). Checked at q0,
+// where the run starts, for the plant before and after a payload.
 void check_plant_inertia(const Design& d, const RobotModel& model) {
   const int n = model.dof();
+  const Eigen::VectorXd q = d.scenario.q0.size() == n ? d.scenario.q0 : Eigen::VectorXd::Zero(n);
+  std::vector<Eigen::VectorXd> plants{d.robot.theta};
+  if (d.scenario.payload_time >= 0 && d.scenario.payload_delta_theta.size() == d.robot.theta.size())
+    plants.push_back(d.robot.theta + d.scenario.payload_delta_theta);
   Eigen::MatrixXd D(n, n);
-  for (int k = 0; k < 2; ++k) {
-    Eigen::VectorXd q = d.scenario.q0.size() == n ? d.scenario.q0 : Eigen::VectorXd::Zero(n);
-    for (int i = 0; i < n && k == 1; ++i) q[i] += 0.3 + 0.7 * i;
-    model.mass_matrix(d.robot.theta, q, D);
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(D);
+  for (std::size_t k = 0; k < plants.size(); ++k) {
+    model.mass_matrix(plants[k], q, D);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(D);
     const double scale = D.diagonal().cwiseAbs().maxCoeff();
-    if (D.allFinite() && ldlt.info() == Eigen::Success && ldlt.isPositive() &&
-        ldlt.vectorD().minCoeff() > 1e-12 * scale)
-      continue;
-    Eigen::Index worst = 0;
-    D.diagonal().minCoeff(&worst);
+    if (D.allFinite() && eig.info() == Eigen::Success && eig.eigenvalues()[0] > 1e-12 * scale) continue;
+    Eigen::Index joint = 0;
+    if (eig.info() == Eigen::Success) eig.eigenvectors().col(0).cwiseAbs().maxCoeff(&joint);
     std::string at;
     for (int i = 0; i < n; ++i) at += (i ? ", " : "") + format_number(q[i]);
-    const std::string joint = "joint " + std::to_string(worst + 1) +
-                              (d.robot.chain ? " '" + d.robot.chain->description().joints[static_cast<std::size_t>(worst)].name + "'"
-                                             : std::string());
+    const std::string name = "joint " + std::to_string(joint + 1) +
+                             (d.robot.chain ? " '" + d.robot.chain->description().joints[static_cast<std::size_t>(joint)].name + "'"
+                                            : std::string());
     fail(d.source + ": robot",
-         "the plant's mass matrix D(q) is not positive definite at q = [" + at + "] (D" + std::to_string(worst + 1) +
-             std::to_string(worst + 1) + " = " + format_number(D(worst, worst)) + " at " + joint + "): a joint that moves no inertia has no defined acceleration, so the arm "
+         std::string("the plant's mass matrix D(q)") + (k ? " with the payload" : "") + " is not positive definite at q0 = [" +
+             at + "] (smallest eigenvalue " + format_number(eig.info() == Eigen::Success ? eig.eigenvalues()[0] : NAN) +
+             ", mostly along " + name + "): a motion that moves no inertia has no defined acceleration, so the arm "
              "cannot be simulated; give its links' mass properties (a URDF's <inertial>) or robot.armature");
   }
 }
 
-// Everything one run needs; the model and specs are constant, the rest is scratch.
 class ClosedLoop {
  public:
   explicit ClosedLoop(const Design& d)

@@ -147,6 +147,16 @@ TEST(PlotScript, RefusesAMissingColumnAndMismatchedPoints) {
   EXPECT_THROW(plot_script(dir, {"bad", "T", "x", "y", {s}}), std::runtime_error);
 }
 
+// The number of data rows (not blank) in a block's text after its header.
+std::size_t data_points(const std::string& block) {
+  std::size_t rows = 0;
+  std::istringstream in(block);
+  std::string line;
+  std::getline(in, line), std::getline(in, line);  // "$seriesK << EOD", "x,y"
+  while (std::getline(in, line)) rows += !line.empty();
+  return rows;
+}
+
 // The envelope keeps, in order, the first and last point and every run's lowest and highest, and
 // nothing else: checked against the runs recomputed here, on noise with spikes and NaNs. A short
 // curve is kept whole (its non-finite points aside).
@@ -207,6 +217,15 @@ TEST(PlotScript, ALongFileIsDrawnAsItsEnvelope) {
   for (const auto& [x, v] : b) lowest = std::min(lowest, v);
   EXPECT_EQ(highest, 96.0);
   EXPECT_EQ(lowest, -12.0);
+  // A run of rows that cannot be drawn (nan) breaks the curve there, as in the file: a blank line.
+  std::string gapped = "t,c\n";
+  for (int i = 0; i < 30000; ++i) gapped += std::to_string(0.001 * i) + "," + (i >= 15000 && i < 15100 ? "nan" : "1") + "\n";
+  write_text(dir + "/gapped.csv", gapped);
+  const std::string with_gap = plot_script(dir, {"g", "T", "x", "y", {{"gapped.csv", "t", "c", "c"}}});
+  const std::size_t block = with_gap.find("$series1 << EOD"), end = with_gap.find("EOD\n", block + 16);
+  const std::string rows = with_gap.substr(block, end - block);
+  EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n') - 2, static_cast<long>(data_points(rows)) + 1) << "one blank line";
+  EXPECT_NE(rows.find("\n\n"), std::string::npos);
 }
 
 // --- What simulate draws ---

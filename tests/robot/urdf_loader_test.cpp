@@ -450,25 +450,34 @@ TEST(UrdfLoader, LockedJointsAreFixedJointsAtTheirPosition) {
 
 TEST(UrdfLoader, LocksThatCannotHoldAreRefused) {
   const Hand hand;
-  const auto refused = [&](std::map<std::string, double> locked) {
+  const auto refused_in = [&](const Hand& h, std::map<std::string, double> locked) {
     UrdfOptions options = chain_options("base", "l2");
     options.locked_where = "robot.urdf.locked_joints";
     options.locked = std::move(locked);
     try {
-      parse_urdf(hand.text(), "hand", options);
+      parse_urdf(h.text(), "hand", options);
     } catch (const InputError& e) {
       return std::string(e.what());
     }
     return std::string("(accepted)");
   };
+  const auto refused = [&](std::map<std::string, double> locked) { return refused_in(hand, std::move(locked)); };
   // Unlocked, a finger past the tip is refused with the lock that would carry it.
+  // The object offered is the whole one to write: the locks given, then the new ones.
   expect_contains(refused({{"wrist", 0}}), {"joint 'finger_a': continues past the tip link 'l2'",
-                                            "so do joint 'finger_b' (line 6); to carry all their bodies as a rigid load, lock "
-                                            "the joints at a position: robot.urdf.locked_joints {\"finger_a\": 0} [m]"});
+                                            "so do joint 'finger_b' (line 6, past the tip); to carry all their bodies as a "
+                                            "rigid load, lock the joints at a position: robot.urdf.locked_joints "
+                                            "{\"wrist\": 0, \"finger_a\": 0} [rad, m]"});
   // All of them in one message, each once, a mimic left to its leader: one run to fix the file.
   expect_contains(refused({}), {"hand:4: joint 'wrist': continues past the tip link 'l2' (from link 'hand', fixed to it)",
-                                "so do joints 'finger_a' (line 5), 'finger_b' (line 6)",
+                                "so do joints 'finger_a' (line 5, past the tip), 'finger_b' (line 6, past the tip)",
                                 "robot.urdf.locked_joints {\"wrist\": 0, \"finger_a\": 0} [rad, m]"});
+  // A joint under a loose one (a finger's tip joint) is listed with it, not in a second run.
+  Hand tipped;
+  tipped.finger_a += R"(<joint name="tip_a" type="revolute"><parent link="fa"/><child link="fa_tip"/><axis xyz="1 0 0"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint><link name="fa_tip"/>)";
+  expect_contains(refused_in(tipped, {{"wrist", 0}}), {"so do joints 'tip_a' (line 6, past the tip), 'finger_b' (line 7, past the tip)",
+                                            "{\"wrist\": 0, \"finger_a\": 0, \"tip_a\": 0}"});
   expect_contains(refused({{"wrist", 0}, {"finger_a", 0}, {"fingr_b", 0}}),
                   {"robot.urdf.locked_joints.fingr_b: names no joint of hand (its movable joints: "});
   expect_contains(refused({{"wrist", 0}, {"finger_a", 0}, {"mount", 0}}),
@@ -506,8 +515,8 @@ TEST(UrdfLoader, LocksThatCannotHoldAreRefused) {
     ADD_FAILURE() << "accepted";
   } catch (const InputError& e) {
     expect_contains(e.what(), {"joint 'finger_b': continues past the tip link 'l2'",
-                               "robot.urdf.locked_joints {\"finger_b\": 0} [m] ('finger_b' mimics joint 'j2', which the "
-                               "chain moves: locked, it no longer follows it)"});
+                               "robot.urdf.locked_joints {\"finger_a\": 0.03, \"wrist\": 0, \"finger_b\": 0} [m, rad] "
+                               "('finger_b' mimics joint 'j2', which it no longer follows locked)"});
   }
   // A floating or planar joint past the tip cannot be locked: refused as such, no lock offered.
   Hand planar;
@@ -605,6 +614,24 @@ TEST(UrdfLoader, NegligibleHelperLinksAreLeftOutAndPlaceholderInertiasWarned) {
   } catch (const InputError& e) {
     expect_contains(e.what(), {"link 'helper': inertia must be positive definite"});
   }
+  // The same milligrams 1 km off (an origin in mm read as m) weigh in through the parallel axis:
+  // refused, not left out.
+  std::string far = helper;
+  far.replace(far.find(R"(<child link="helper"/>)"), 22, R"(<child link="helper"/><origin xyz="1000 0 0"/>)");
+  try {
+    parse_urdf(with(far), "far", options);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    expect_contains(e.what(), {"link 'helper': inertia must be positive definite"});
+  }
+  // A pendulum's rod past its only joint (tip: the rod itself): its radius of gyration, 0.29 m, is
+  // within the 0.5 m its centre reaches: no warning.
+  const UrdfChain rod = parse_urdf(R"(<robot name="p"><link name="base"/>
+    <joint name="j" type="continuous"><parent link="base"/><child link="rod"/><axis xyz="0 1 0"/></joint>
+    <link name="rod"><inertial><origin xyz="0 0 -0.5"/><mass value="1"/>
+      <inertia ixx="0.08333" ixy="0" ixz="0" iyy="0.08333" iyz="0" izz="0.0001"/></inertial></link></robot>)",
+                                   "pendulum", chain_options("base", "rod"));
+  EXPECT_TRUE(rod.warnings.empty()) << rod.warnings.front();
   const std::string placeholder = R"(<joint name="pad_joint" type="fixed"><parent link="l2"/><child link="pad"/></joint>
     <link name="pad"><inertial><mass value="0.001"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>)";
   const UrdfChain c = parse_urdf(with(placeholder), "pad", options);
@@ -625,6 +652,14 @@ TEST(UrdfLoader, UrdfdomsRefusalsGetTheElementsLine) {
     FAIL() << "accepted";
   } catch (const InputError& e) {
     expect_contains(e.what(), {"no_base:3: joint 'mount': not a valid URDF: ", "parent link [base_link] of joint [mount] not found"});
+  }
+  const std::string no_limits = R"(<robot name="r"><link name="a"/><link name="b"/>
+    <joint name="hinge" type="revolute"><parent link="a"/><child link="b"/></joint></robot>)";
+  try {
+    parse_urdf(no_limits, "no_limits", chain_options("a", "b"));
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    expect_contains(e.what(), {"no_limits:2: joint 'hinge': not a valid URDF"});
   }
 }
 

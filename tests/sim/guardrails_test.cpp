@@ -384,10 +384,11 @@ TEST(PlantInertia, AnArmThatMovesNoInertiaIsNotSimulated) {
   write_text(dir + "/design.json", j.dump(1));
   const CommandResult r = run_mrac("simulate " + dir + "/design.json --out " + dir + "/out");
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find("design.json: robot: the plant's mass matrix D(q) is not positive definite at q = [0, 0] (D11 = 0 at "
-                       "joint 1 'shoulder'): a joint that moves no inertia"),
+  EXPECT_NE(r.err.find("design.json: robot: the plant's mass matrix D(q) is not positive definite at q0 = [0, 0] (smallest "
+                       "eigenvalue 0, mostly along joint "),
             std::string::npos)
       << r.err;
+  EXPECT_NE(r.err.find("a motion that moves no inertia has no defined acceleration"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/out/metrics.json"));
   EXPECT_EQ(run_mrac("model " + dir + "/design.json").status, 0);
   // With an armature the joints have inertia: the run goes ahead.
