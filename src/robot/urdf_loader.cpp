@@ -357,7 +357,10 @@ void copy_limits(const urdf::Joint& j, const std::string& where, ChainJoint& out
 
 ChainJoint make_joint(const urdf::Joint& j, const std::string& source) {
   const std::string where = joint_where(source, j.name);
-  if (j.mimic) fail(where, "mimics joint '" + j.mimic->joint_name + "': mimic joints are not supported");
+  if (j.mimic)
+    fail(where, "mimics joint '" + j.mimic->joint_name +
+                    "': mimic joints are not supported on the chain (a chain's joints move independently); to hold it "
+                    "fixed, lock it in robot.urdf.locked_joints");
   ChainJoint out;
   out.name = j.name;
   out.link = j.child_link_name;
