@@ -181,6 +181,16 @@ Regression stack(const std::vector<Regression>& parts) {
   return stack(pointers);
 }
 
+const Regression& stacked(const std::vector<Regression>& parts, Regression& storage) {
+  if (parts.size() == 1) return parts.front();
+  return storage = stack(parts);
+}
+
+const Regression& stacked(const std::vector<const Regression*>& parts, Regression& storage) {
+  if (parts.size() == 1) return *parts.front();
+  return storage = stack(parts);
+}
+
 LeastSquares least_squares(const Regression& r) {
   LeastSquares ls;
   ls.rows = r.W.rows();

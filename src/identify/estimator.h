@@ -45,6 +45,10 @@ void regression_rows(const RobotModel& model, const ParameterLayout& layout, con
                      Eigen::Ref<RowMatrix> rows);
 Regression stack(const std::vector<Regression>& parts);
 Regression stack(const std::vector<const Regression*>& parts);  // the same, without copying the parts first
+// The parts as one regression: a single part itself (a long log's W is not copied), else their
+// stack, held in storage. The result lives as long as parts (one part) or storage.
+const Regression& stacked(const std::vector<Regression>& parts, Regression& storage);
+const Regression& stacked(const std::vector<const Regression*>& parts, Regression& storage);
 
 // The least-squares problem of a regression reduced once: W S^-1 = Q R with S the column norms
 // (m x m R), and Q^T y. Everything below that needs a factorization of W takes it from here, so a

@@ -159,10 +159,9 @@ CutoffSelection select_cutoff(const std::vector<const RawLog*>& identification, 
       held.push_back(select_samples(r, masks[k], true, n));
       refs.push_back(select_entries(reference_y[k], masks[k], true, n));
     }
-    Regression joined_train, joined_test;  // one log's used in place
-    if (training.size() > 1) joined_train = stack(training), joined_test = stack(held);
-    const Regression& train = training.size() == 1 ? training.front() : joined_train;
-    const Regression& test = held.size() == 1 ? held.front() : joined_test;
+    Regression joined_train, joined_test;
+    const Regression& train = stacked(training, joined_train);
+    const Regression& test = stacked(held, joined_test);
     Eigen::Index rows = 0;
     for (const auto& r : refs) rows += r.size();
     ref_parts.resize(rows);
@@ -206,11 +205,10 @@ FilterSensitivity filter_sensitivity(const std::vector<const RawLog*>& identific
   std::vector<Regression> parts;
   for (const RawLog* log : identification)
     parts.push_back(build_regression(*setup.model, setup.layout, setup.friction, process_log(*log, second, setup.min_samples)));
-  Regression joined;  // one log's regression is used in place: a long log's W is large
-  if (parts.size() > 1) joined = stack(parts);
-  const Regression& stacked = parts.size() == 1 ? parts.front() : joined;
-  const LeastSquares least = least_squares(stacked);
-  const Estimate second_fit = refit(stacked, setup, &least, &phi);
+  Regression joined;
+  const Regression& all = stacked(parts, joined);
+  const LeastSquares least = least_squares(all);
+  const Estimate second_fit = refit(all, setup, &least, &phi);
   f.computed = true;
   f.phi = phi;
   f.phi_second = second_fit.phi;
@@ -220,8 +218,8 @@ FilterSensitivity filter_sensitivity(const std::vector<const RawLog*>& identific
   // residual correlation like phi_std_correlated.
   {
     const int m = setup.layout.size;
-    const double dof = std::max<double>(1.0, static_cast<double>(stacked.W.rows() - m));
-    const double rss = setup.options.loss == "none" ? (stacked.y - stacked.W * f.phi_second).squaredNorm()
+    const double dof = std::max<double>(1.0, static_cast<double>(all.W.rows() - m));
+    const double rss = setup.options.loss == "none" ? (all.y - all.W * f.phi_second).squaredNorm()
                                                     : 2 * second_fit.final_cost;
     const double inflation = correlation_factor(parts, setup.layout.joints, f.phi_second);
     // (W^T W)^+ from the column-scaled triangular factor: W S^-1 = Q R, so (W^T W)^+ = S^-1 (R^T R)^+ S^-1.
@@ -242,7 +240,7 @@ FilterSensitivity filter_sensitivity(const std::vector<const RawLog*>& identific
     if (!std::isfinite(std[k])) f.std[k] = std[k];  // not identifiable: no std, never flagged
   f.shift_in_std = f.shift.cwiseQuotient(f.std);
   f.relative_error = relative_error;
-  f.relative_error_second = (stacked.y - stacked.W * f.phi_second).norm() / stacked.y.norm();
+  f.relative_error_second = (all.y - all.W * f.phi_second).norm() / all.y.norm();
   // The shift says that the estimate depends on the cutoff, not which of the two is right: the
   // lower one may remove motion (bias), the higher one may let in noise the model lacks.
   const std::string remedy =

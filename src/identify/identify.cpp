@@ -302,8 +302,7 @@ IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
   std::vector<const Regression*> parts;
   for (const auto& f : result.identification) parts.push_back(&f.regression);
   Regression joined;
-  if (parts.size() > 1) joined = stack(parts);
-  const Regression& stacked = parts.size() == 1 ? *parts.front() : joined;
+  const Regression& stacked = identify::stacked(parts, joined);
 
   const LeastSquares least = least_squares(stacked);
   result.excitation = analyze_excitation(least, layout.names);

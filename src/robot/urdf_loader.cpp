@@ -662,11 +662,9 @@ class Extractor {
   // first one's line and rule, the others', and the lock that carries them all, to paste.
   void refuse_loose() {
     if (loose_.empty()) return;
-    const auto line = [](const urdf::Joint* j) {  // in the file's order (urdfdom's is its own)
-      const auto it = t_lines ? t_lines->joint.find(j->name) : std::map<std::string, int>::const_iterator();
-      return t_lines && it != t_lines->joint.end() ? it->second : 0;
-    };
-    std::stable_sort(loose_.begin(), loose_.end(), [&](const auto& a, const auto& b) { return line(a.first) < line(b.first); });
+    std::stable_sort(loose_.begin(), loose_.end(), [&](const auto& a, const auto& b) {  // the file's order, not urdfdom's
+      return joint_line(a.first->name) < joint_line(b.first->name);
+    });
     const auto [first, at] = loose_.front();
     const urdf::Link& link = *model_.getLink(at);
     std::string text;
@@ -680,7 +678,9 @@ class Extractor {
     for (std::size_t k = 1; k < loose_.size(); ++k) {
       const std::string& from = loose_[k].second;
       const std::string where = past_tip(*model_.getLink(from)) ? "past the tip" : "off the chain at link '" + from + "'";
-      others += std::string(k > 1 ? ", " : "") + "'" + loose_[k].first->name + "' (" + line_of(loose_[k].first->name) + where + ")";
+      const int line = joint_line(loose_[k].first->name);
+      others += std::string(k > 1 ? ", " : "") + "'" + loose_[k].first->name + "' (" +
+                (line > 0 ? "line " + std::to_string(line) + ", " : "") + where + ")";
     }
     if (!others.empty()) text += "; so do joint" + std::string(loose_.size() > 2 ? "s " : " ") + others;
     fail(joint_where(source_, first->name),
@@ -705,10 +705,10 @@ class Extractor {
     }
   }
 
-  std::string line_of(const std::string& joint) const {
-    if (!t_lines) return "";
+  static int joint_line(const std::string& joint) {  // 0: not known
+    if (!t_lines) return 0;
     const auto it = t_lines->joint.find(joint);
-    return it == t_lines->joint.end() ? "" : "line " + std::to_string(it->second) + ", ";
+    return it == t_lines->joint.end() ? 0 : it->second;
   }
 
   // The whole locked_joints object to write: the locks given, then every loose joint at 0 (or its

@@ -88,12 +88,11 @@ PlotSpec cost_history_plot(const OptimizationResult& opt) {
   return p;
 }
 
-// The design's warnings first (as metrics.json's), then those its scenarios' patches add, each
-// once.
-Json report_warnings(const std::vector<std::string>& design, const std::vector<std::string>& setup) {
+// The design's warnings first (as metrics.json's), then what its scenarios' patches add (which
+// TuneProblem keeps apart from the design's own already).
+Json report_warnings(const std::vector<std::string>& design, const std::vector<std::string>& scenarios) {
   std::vector<std::string> all = design;
-  for (const std::string& w : setup)
-    if (std::find(all.begin(), all.end(), w) == all.end()) all.push_back(w);
+  all.insert(all.end(), scenarios.begin(), scenarios.end());
   return all;
 }
 
