@@ -4,11 +4,14 @@
 // call's angle made from the last result, as RK4's stages make theirs.
 // Then two angles at a time, as the arm's stages need them: glibc's scalar calls against its
 // vector functions (libmvec, two lanes), which could serve both angles in one call each.
-// Run: build/release/bench/mrac_bench --benchmark_filter=libm
+// Then two creeping angles, glibc against AnchoredSinCos.
+// Run: build/release/bench/mrac_bench --benchmark_filter='libm|anchored'
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
+
+#include "common/anchored_sincos.h"
 #if defined(MRAC_BENCH_LIBMVEC)
 #include <emmintrin.h>
 // glibc's two-lane SSE sine and cosine (the vector ABI's names; declared by no header).
@@ -81,11 +84,46 @@ void libm_libmvec_sine_ulps(benchmark::State& state) {
 }
 #endif
 
+// Two angles that creep, as a joint's do from one RK4 stage to the next (steps of about 1e-3
+// rad), each step's made from the last step's values: glibc's calls against AnchoredSinCos
+// (src/common/anchored_sincos.h), which calls glibc only when an angle changes anchor.
+template <class SinCos2>
+void two_angles_creeping(benchmark::State& state, SinCos2 sincos2) {
+  double a = 0.1, b = 0.2;
+  for (auto _ : state) {
+    double s1, c1, s2, c2;
+    sincos2(a, b, s1, c1, s2, c2);
+    a += 1e-3 * (s1 * c2 + 0.5);
+    b -= 1e-3 * (s2 * c1 + 0.5);
+    benchmark::DoNotOptimize(a);
+    benchmark::DoNotOptimize(b);
+  }
+}
+
+void libm_two_angles_creeping(benchmark::State& state) {
+  two_angles_creeping(state, [](double a, double b, double& s1, double& c1, double& s2, double& c2) {
+    s1 = std::sin(a);
+    c1 = std::cos(a);
+    s2 = std::sin(b);
+    c2 = std::cos(b);
+  });
+}
+
+void anchored_two_angles_creeping(benchmark::State& state) {
+  mrac::AnchoredSinCos f1, f2;
+  two_angles_creeping(state, [&](double a, double b, double& s1, double& c1, double& s2, double& c2) {
+    f1.at(a, s1, c1);
+    f2.at(b, s2, c2);
+  });
+}
+
 }  // namespace
 
 BENCHMARK(libm_sincos_independent);
 BENCHMARK(libm_sincos_dependent);
 BENCHMARK(libm_two_angles_dependent);
+BENCHMARK(libm_two_angles_creeping);
+BENCHMARK(anchored_two_angles_creeping);
 #if defined(MRAC_BENCH_LIBMVEC)
 BENCHMARK(libm_two_angles_dependent_libmvec);
 BENCHMARK(libm_libmvec_sine_ulps)->Iterations(1);

@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(mrac_tests
   test_util.cpp
   common/all_finite_test.cpp
+  common/anchored_sincos_test.cpp
   config/design_test.cpp
   robot/two_link_planar_test.cpp
   synth/mrac_synthesis_test.cpp
