@@ -2,17 +2,20 @@
 // RK4 stages, at a controller's samples, at a continuous run's right-hand sides.
 //
 // glibc's sincos was most of a sampled run's cost (docs/runtime.md, "Simulation speed"). Here
-// sin x and cos x come from those of the nearest multiple a of 2^-5 rad, which are kept, by the
-// angle-addition formulas with d = x - a, |d| <= 2^-6:
+// sin x and cos x come from those of the nearest multiple a of 2^-7 rad, which are kept, by the
+// angle-addition formulas with d = x - a, |d| <= 2^-8:
 //   sin x = sin a + (cos a sin d - sin a (1 - cos d)),
 //   cos x = cos a - (sin a sin d + cos a (1 - cos d)),
-// sin d and 1 - cos d by their Taylor series, truncated where the next term is below 1e-19 of
-// the result's scale. Only a change of anchor calls glibc; an angle crosses one every 1.8 degrees.
+// sin d and 1 - cos d by their Taylor series, truncated where the next term is below 5e-18 of
+// the result's scale. Only a change of anchor calls glibc; an angle crosses one every 0.45
+// degrees, a few hundred times in a 10 s run of the paper's arm. A coarser grid needs longer
+// series: 2^-5 rad with a term more in each was 4 % faster on the sampled run than glibc, this
+// grid 12 % (bench `paper_mrac_10s_1kHz_discrete_zoh_rk4`).
 //
 // A function of x alone: the same x gives the same bits whatever was asked before, so a model
 // that keeps one gives what a fresh model gives (results do not depend on the order of calls).
 // Accuracy (tests/common/anchored_sincos_test.cpp): within 2^-53 (1.1e-16) absolutely for
-// |x| < 2^40 rad, and within an ulp relatively for |x| <= 2^-6 rad, where sin x is small.
+// |x| < 2^40 rad, and within an ulp relatively for |x| <= 2^-8 rad, where sin x is small.
 // glibc's functions, used for larger |x|, NaN and infinities, are within an ulp relatively.
 // Near a zero of sin or cos away from x = 0 the error is absolute, not relative: an angle error
 // of 1e-16 rad, far below any physical one.
@@ -32,15 +35,15 @@ class AnchoredSinCos {
       c = std::cos(x);
       return;
     }
-    // The nearest multiple of 2^-5 by adding and removing 1.5 * 2^52 (round to nearest, the
-    // default mode; |32 x| < 2^45); + 0.0 makes -0 (x in (-2^-6, 0)) the same anchor as +0.
-    const double a = ((32 * x + kRound) - kRound) * (1.0 / 32) + 0.0;
+    // The nearest multiple of 2^-7 by adding and removing 1.5 * 2^52 (round to nearest, the
+    // default mode; |128 x| < 2^47); + 0.0 makes -0 (x in (-2^-8, 0)) the same anchor as +0.
+    const double a = ((128 * x + kRound) - kRound) * (1.0 / 128) + 0.0;
     if (a != anchor_) {
       anchor_ = a;
       sa_ = std::sin(a);
       ca_ = std::cos(a);
     }
-    // Exact: a is a multiple of ulp(x) for |x| < 2^48, and so is x - a, with |x - a| <= 2^-6.
+    // Exact: a is a multiple of ulp(x) for |x| < 2^46, and so is x - a, with |x - a| <= 2^-8.
     const double d = x - a;
     if (d == 0) {
       s = sa_;
@@ -48,10 +51,10 @@ class AnchoredSinCos {
       return;
     }
     const double z = d * d;
-    // sin d: the first omitted term, d^9 / 9!, is below 2^-54 / 362880 = 1.5e-22 of d's scale;
-    // 1 - cos d: the first omitted, d^8 / 8!, is below 2^-48 / 40320 = 8.8e-20 (of 1).
-    const double sd = d + d * z * (-1.0 / 6 + z * (1.0 / 120 + z * (-1.0 / 5040)));
-    const double vd = z * (0.5 + z * (-1.0 / 24 + z * (1.0 / 720)));
+    // sin d: the first omitted term, d^7 / 7!, is below 2^-48 / 5040 = 7e-19 of d;
+    // 1 - cos d: the first omitted, d^6 / 6!, is below 2^-48 / 720 = 4.9e-18 (of 1).
+    const double sd = d + d * z * (-1.0 / 6 + z * (1.0 / 120));
+    const double vd = z * (0.5 + z * (-1.0 / 24));
     s = sa_ + (ca_ * sd - sa_ * vd);
     c = ca_ - (sa_ * sd + ca_ * vd);
   }

@@ -77,10 +77,11 @@ class TwoLinkPlanar final : public RobotModel {
   // the same q at a sample, and at every right-hand side of a continuous run without
   // quantization, and sin and cos are most of either's cost. The same bits in, the same bits out;
   // but kept in the object, so one TwoLinkPlanar is used by one thread at a time.
-  struct Trig {
-    double angle[2] = {std::numeric_limits<double>::quiet_NaN(), angle[0]};  // q1 + o, q2 [rad]
-    double s[2], c[2];
-    AnchoredSinCos anchored[2];
+  struct SinCos {
+    double angle = std::numeric_limits<double>::quiet_NaN();  // [rad]
+    double s = angle, c = angle;
+    AnchoredSinCos anchored;
+    void at(double x);  // s = sin(x), c = cos(x), computed unless x is the last angle
   };
   struct Angles {
     double c1, s2, c2, c12;  // cos(q1 + o), sin q2, cos q2, cos(q1 + q2 + o)
@@ -88,7 +89,7 @@ class TwoLinkPlanar final : public RobotModel {
   Angles angles(const Eigen::VectorXd& q) const;
 
   double g0_, offset_;
-  mutable Trig trig_;
+  mutable SinCos trig_[2];  // q1 + o, q2
 };
 
 // The model a design's robot section describes. Throws InputError when it names none.

@@ -11,17 +11,17 @@ namespace {
 bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 }  // namespace
 
+void TwoLinkPlanar::SinCos::at(double x) {
+  if (same_bits(x, angle)) return;
+  angle = x;
+  anchored.at(x, s, c);
+}
+
 // cos(q1 + q2 + o) from the products rather than a third evaluation.
 TwoLinkPlanar::Angles TwoLinkPlanar::angles(const Eigen::VectorXd& q) const {
-  const double x[2] = {q[0] + offset_, q[1]};
-  Trig& t = trig_;
-  if (!same_bits(x[0], t.angle[0]) || !same_bits(x[1], t.angle[1])) {
-    t.angle[0] = x[0];
-    t.angle[1] = x[1];
-    t.anchored[0].at(x[0], t.s[0], t.c[0]);
-    t.anchored[1].at(x[1], t.s[1], t.c[1]);
-  }
-  const double s1 = t.s[0], c1 = t.c[0], s2 = t.s[1], c2 = t.c[1];
+  trig_[0].at(q[0] + offset_);
+  trig_[1].at(q[1]);
+  const double s1 = trig_[0].s, c1 = trig_[0].c, s2 = trig_[1].s, c2 = trig_[1].c;
   return {c1, s2, c2, c1 * c2 - s1 * s2};
 }
 

@@ -16,10 +16,10 @@ namespace {
 
 // The contract's absolute bound: the anchor's sine or cosine and the final sum are each rounded
 // once (half an ulp of a value below 1: 2^-54 each), the correction's own rounding is below
-// 2^-6 of that; 2^-53 (1 + 2^-4) leaves room for glibc's sin, within 0.52 ulp rather than 0.5.
+// 2^-8 of that and the series' error 5e-18; 2^-53 (1 + 2^-4) leaves room for glibc's sin, within 0.52 ulp rather than 0.5.
 constexpr double kAbsTolerance = 0x1p-53 * (1 + 0x1p-4);
-// For |x| <= 2^-6 (anchor 0) sin x is sin d itself and cos x is 1 - (1 - cos d): one rounding
-// of the result, half an ulp, and a series error below 1e-18 of it: within an ulp.
+// For |x| <= 2^-8 (anchor 0) sin x is sin d itself and cos x is 1 - (1 - cos d): one rounding
+// of the result, half an ulp, and a series error below 1e-18 of it (sin d) or 5e-18 (1 - cos d, of 1): within an ulp.
 constexpr double kSmallAngleUlps = 1.0;
 
 double ulp(double v) {
@@ -50,7 +50,7 @@ TEST(AnchoredSinCos, IsWithinTheBoundOfTheExactValues) {
 
 TEST(AnchoredSinCos, IsRelativelyAccurateForSmallAngles) {
   std::mt19937_64 rng(4);
-  std::uniform_real_distribution<double> exponent(-300, -6);
+  std::uniform_real_distribution<double> exponent(-300, -8);
   std::bernoulli_distribution negative(0.5);
   for (int i = 0; i < 200000; ++i) {
     const double x = (negative(rng) ? -1 : 1) * std::exp2(exponent(rng));
@@ -75,7 +75,7 @@ TEST(AnchoredSinCos, GivesTheBitsOfAFreshObjectWhateverCameBefore) {
   for (int i = 0; i < 100000; ++i) {
     switch (kind(rng)) {
       case 0: x = jump(rng); break;
-      case 1: x = std::nearbyint(x * 32) / 32 + (i % 2 ? 1e-17 : -1e-17); break;  // astride an anchor
+      case 1: x = std::nearbyint(x * 128) / 128 + (i % 2 ? 1e-17 : -1e-17); break;  // astride an anchor
       case 2: break;                                                              // the same x again
       default: x += creep(rng);
     }
@@ -89,7 +89,7 @@ TEST(AnchoredSinCos, GivesTheBitsOfAFreshObjectWhateverCameBefore) {
 TEST(AnchoredSinCos, GivesGlibcsValuesWhereItDoesNotReduce) {
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> xs = {0.0, -0.0, 0x1p40, -0x1p40, 3e15, 1e300, inf, -inf, std::numeric_limits<double>::quiet_NaN()};
-  for (int k = -200; k <= 200; k += 7) xs.push_back(k / 32.0);  // anchors themselves: d = 0
+  for (int k = -800; k <= 800; k += 27) xs.push_back(k / 128.0);  // anchors themselves: d = 0
   for (double x : xs) {
     AnchoredSinCos f;
     double s, c;
