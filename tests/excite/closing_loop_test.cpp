@@ -47,7 +47,7 @@ TEST(ExciteClosingLoop, DesignedMotionSeparatesFrictionWhereTrajectory02DoesNot)
   // (the same pre-processing, regression and SVD): equal to rounding.
   const double log_condition = ex["logs"][0]["information"]["condition_number"].get<double>();
   EXPECT_NEAR(log_condition / real["condition_number"].get<double>(), 1, 1e-12);
-  // The target: at least 3x lower (measured 2.17 against 11.2; 2.09 before stop 27).
+  // The target: at least 3x lower (measured 2.07 against 11.2; 2.09 before stop 27).
   EXPECT_LT(ex["designed"]["condition_number"].get<double>(), log_condition / 3);
   EXPECT_TRUE(ex["limits"]["feasible"].get<bool>());
   // The other target, every friction std 3x below trajectory_02's, is out of reach for
@@ -98,11 +98,11 @@ TEST(ExciteClosingLoop, DesignedMotionSeparatesFrictionWhereTrajectory02DoesNot)
         }
     }
   }
-  // Measured over these seeds with two designs (condition numbers 2.09 and 2.17: the design moves
-  // with the arithmetic's last bits, docs/excitation.md), mean errors designed / trajectory_02:
-  // viscous 6.5 and 11.7 / 23.1 %, 7.6 and 15.8 / 37.6 %; Coulomb 3.5 and 5.6 / 35.8 %, 1.3 and
-  // 3.2 / 36.1 %. The bounds sit below the worse design's separation (2.0x viscous, 6.4x
-  // Coulomb) and above its errors (15.8 %, 5.6 %).
+  // Measured over these seeds with three designs (condition numbers 2.09, 2.17 and 2.07: the
+  // design moves with the arithmetic's last bits, docs/excitation.md), mean errors designed /
+  // trajectory_02: viscous 6.5, 11.7, 7.4 / 23.1 %, 7.6, 15.8, 13.1 / 37.6 %; Coulomb 3.5, 5.6,
+  // 4.0 / 35.8 %, 1.3, 3.2, 2.6 / 36.1 %. The bounds sit below the worst design's separation
+  // (2.0x viscous, 6.4x Coulomb) and above its errors (15.8 %, 5.6 %).
   for (const auto& [name, played] : played_errors) {
     const Errors& designed = designed_errors.at(name);
     const bool viscous = name.rfind("viscous", 0) == 0;
