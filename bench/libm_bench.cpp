@@ -1,6 +1,6 @@
-// The sine and cosine of one angle, as the two-link model takes them (std::sin and std::cos of
-// the same argument, which GCC fuses into one call of glibc's sincos): the largest single cost of
-// a sampled run (docs/runtime.md, "Not done yet"). Once with independent calls, once with each
+// The sine and cosine of one angle, as the two-link model took them until stop 27 (std::sin and
+// std::cos of the same argument, which GCC fuses into one call of glibc's sincos): then the
+// largest single cost of a sampled run (docs/runtime.md, "Speed"). Once with independent calls, once with each
 // call's angle made from the last result, as RK4's stages make theirs.
 // Then two angles at a time, as the arm's stages need them: glibc's scalar calls against its
 // vector functions (libmvec, two lanes), which could serve both angles in one call each.
@@ -84,7 +84,7 @@ void libm_libmvec_sine_ulps(benchmark::State& state) {
 }
 #endif
 
-// Two angles that creep, as a joint's do from one RK4 stage to the next (steps of about 1e-3
+// Two angles that creep, as a joint's do from one RK4 stage to the next (steps below 1e-3
 // rad), each step's made from the last step's values: glibc's calls against AnchoredSinCos
 // (src/common/anchored_sincos.h), which calls glibc only when an angle changes anchor.
 template <class SinCos2>
@@ -92,9 +92,9 @@ void two_angles_creeping(benchmark::State& state, SinCos2 sincos2) {
   double a = 0.1, b = 0.2;
   for (auto _ : state) {
     double s1, c1, s2, c2;
-    sincos2(a, b, s1, c1, s2, c2);
-    a += 1e-3 * (s1 * c2 + 0.5);
-    b -= 1e-3 * (s2 * c1 + 0.5);
+    sincos2(1 + a, 1.3 + b, s1, c1, s2, c2);  // the paper's arm's angles are of order 1 rad
+    a += 2e-3 * s2 * c1;  // a map under which a and b stay within [-2.9, 0.6] rad: no drift to
+    b -= 2e-3 * s1 * c2;  // the large arguments where glibc is slower
     benchmark::DoNotOptimize(a);
     benchmark::DoNotOptimize(b);
   }
