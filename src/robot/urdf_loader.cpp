@@ -432,6 +432,7 @@ class Extractor {
       const std::string& end = next ? next->parent_link_name : options_.tip_link;
       before = body.poses.at(end);
     }
+    refuse_nonphysical();
     chain.tip_R = before.R;
     chain.tip_p = before.p;
     warn_implausible(chain);
@@ -556,11 +557,15 @@ class Extractor {
     Body body;
     const urdf::LinkConstSharedPtr link = model_.getLink(joint.child_link_name);
     add_link(*link, Pose(), next, true, body);
+    const std::size_t refused_before = refused_.size();
     merge_parts(joint, body);
-    if (!body.has_inertial) {
+    if (!body.has_inertial && refused_.size() == refused_before) {  // (a refused part is not a missing one)
       const std::string why = "has no <inertial>: the body that joint '" + joint.name +
                               "' moves needs mass properties (none on it or on links fixed to it with a mass)";
-      if (!options_.allow_nonphysical_inertia) fail(link_where(source_, link->name), why);
+      if (!options_.allow_nonphysical_inertia) {
+        refused_.push_back({link->name, why});
+        return body;
+      }
       // A massless frame between two joints (a DH-derived URDF's dummy link), as if its mass
       // were 0: accepted, and said, as a zero <mass> is.
       warnings_.push_back(link_where(source_, link->name) + ": " + why +
@@ -636,7 +641,10 @@ class Extractor {
                               three_digits(total.mass) + " kg): left out");
           continue;
         }
-        if (!options_.allow_nonphysical_inertia) fail(link_where(source_, part.link), why);
+        if (!options_.allow_nonphysical_inertia) {
+          refused_.push_back({part.link, why});
+          continue;
+        }
         warnings_.push_back(link_where(source_, part.link) + ": " + why + " (accepted: allow_nonphysical_inertia)");
       }
       body.inertia = body.has_inertial ? combined(body.inertia, part.inertia) : part.inertia;
@@ -648,6 +656,21 @@ class Extractor {
         gyration_.push_back({part.link, joint.name, part.inertia.mass, largest});
       }
     }
+  }
+
+  // Every link whose mass properties are refused, in one message: a file exported with several
+  // placeholder inertias is mended in one pass, not one run per link.
+  void refuse_nonphysical() const {
+    if (refused_.empty()) return;
+    std::string text = refused_.front().second;
+    for (std::size_t k = 1; k < refused_.size(); ++k) {
+      const int line = link_line(refused_[k].first);
+      text += std::string(k > 1 ? "; " : "; and ") + "link '" + refused_[k].first + "'" +
+              (line > 0 ? " (line " + std::to_string(line) + ")" : "") + ": " + refused_[k].second;
+    }
+    fail(link_where(source_, refused_.front().first),
+         text + (refused_.size() > 1 ? " (" + std::to_string(refused_.size()) + " links)" : std::string()) +
+             "; mend the file, or set allow_nonphysical_inertia to load it as it is");
   }
 
   // A moving joint off the chain carries bodies whose dynamics the chain would silently drop.
@@ -705,6 +728,11 @@ class Extractor {
     }
   }
 
+  static int link_line(const std::string& link) {  // 0: not known
+    if (!t_lines) return 0;
+    const auto it = t_lines->link.find(link);
+    return it == t_lines->link.end() ? 0 : it->second;
+  }
   static int joint_line(const std::string& joint) {  // 0: not known
     if (!t_lines) return 0;
     const auto it = t_lines->joint.find(joint);
@@ -748,6 +776,7 @@ class Extractor {
   std::map<std::string, double> position_;  // every locked joint's position, mimic followers too
   std::set<std::string> met_;               // the joints of the path and of the bodies it moves
   std::vector<std::pair<const urdf::Joint*, std::string>> loose_;  // unlocked moving joints off the chain, and where
+  std::vector<std::pair<std::string, std::string>> refused_;       // links whose mass properties are refused, and why
   struct Gyration {
     std::string link, joint;
     double mass, moment;  // [kg], its largest principal moment [kg m^2]

@@ -318,6 +318,26 @@ TEST(UrdfLoader, EveryBadFileIsRefusedNamingFileElementAndRule) {
   }
 }
 
+// Every refused link in one message, in the chain's order with its line: a file exported with
+// several placeholder inertias is mended in one pass. Here zero_mass.urdf with l1's mass made
+// negative too: before, the message named l1 alone.
+TEST(UrdfLoader, EveryNonPhysicalLinkIsNamedInOneRefusal) {
+  std::string text = testing::read_text(test_urdf("bad/zero_mass.urdf"));
+  const std::string l1_mass = "<mass value=\"1\"/>";
+  ASSERT_NE(text.find(l1_mass), std::string::npos);
+  text.replace(text.find(l1_mass), l1_mass.size(), "<mass value=\"-1\"/>");
+  const std::string path = testing::temp_dir("urdf_two_bad_links") + "/two_bad.urdf";
+  testing::write_text(path, text);
+  const std::string message = refusal(path, chain_options("base_link", "l2"));
+  expect_contains(message, {path + ":12: link 'l1': mass must be > 0 (got -1)",
+                            "; and link 'l2' (line 26): mass must be > 0 (got 0)", "(2 links)",
+                            "set allow_nonphysical_inertia"});
+  // One bad link: the same message without the list.
+  const std::string one = refusal(test_urdf("bad/zero_mass.urdf"), chain_options("base_link", "l2"));
+  EXPECT_EQ(one.find("; and "), std::string::npos) << one;
+  EXPECT_EQ(one.find("links)"), std::string::npos) << one;
+}
+
 TEST(UrdfLoader, OptionsThatDoNotNameAChainAreRefused) {
   const std::string path = test_urdf("prismatic_fixed.urdf");
   expect_contains(refusal(path, chain_options("nope", "tool_tip")),
