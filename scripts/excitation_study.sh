@@ -28,7 +28,8 @@ for seed in 1 2 3 4 5 6; do
     sed "s/\"seed\": 5/\"seed\": $seed/" "$E/play_$motion.json" > "$V/play_${motion}_s$seed.json"
     [ "$seed" = 5 ] || ! cmp -s "$E/play_$motion.json" "$V/play_${motion}_s$seed.json"
     MRAC_RUNS=$S "$M" simulate "$V/play_${motion}_s$seed.json" --out "$S/play_$motion" > /dev/null
-    MRAC_RUNS=$S "$M" identify "$E/identify_$motion.json" --out "$S/id_$motion" > /dev/null 2>&1
+    MRAC_RUNS=$S "$M" identify "$E/identify_$motion.json" --out "$S/id_$motion" > /dev/null 2> "$S/identify_$motion.err" ||
+      { cat "$S/identify_$motion.err" >&2; exit 1; }
   done
 done
 echo "Results: $R/excite_dp/report.md, $R/id_designed/report.md, $R/id_trajectory_02/report.md; noise seeds 1-6 in $R/excite_seeds"

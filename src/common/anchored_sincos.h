@@ -1,7 +1,7 @@
 // The sine and cosine of an angle that moves little between calls: a joint angle at a plant's
 // RK4 stages, at a controller's samples, at a continuous run's right-hand sides.
 //
-// glibc's sincos was most of a sampled run's cost (docs/runtime.md, "Simulation speed"). Here
+// glibc's sincos was most of a sampled run's cost (docs/runtime.md, "Speed"). Here
 // sin x and cos x come from those of the nearest multiple a of 2^-7 rad, which are kept, by the
 // angle-addition formulas with d = x - a, |d| <= 2^-8:
 //   sin x = sin a + (cos a sin d - sin a (1 - cos d)),
@@ -14,9 +14,12 @@
 //
 // A function of x alone: the same x gives the same bits whatever was asked before, so a model
 // that keeps one gives what a fresh model gives (results do not depend on the order of calls).
-// Accuracy (tests/common/anchored_sincos_test.cpp): within 2^-53 (1.1e-16) absolutely for
-// |x| < 2^40 rad, and within an ulp relatively for |x| <= 2^-8 rad, where sin x is small.
-// glibc's functions, used for larger |x|, NaN and infinities, are within an ulp relatively.
+// Accuracy (tests/common/anchored_sincos_test.cpp): within 2^-53 (1 + 2^-3) (1.25e-16)
+// absolutely for |x| < 2^40 rad (glibc's 0.52 ulp on the anchor's values, half an ulp for the
+// sum's rounding, 0.044 2^-53 for the series' first omitted term, 0.01 for the correction's
+// rounding: 1.08 2^-53 at most; 1.04 found), and within an ulp relatively for |x| <= 2^-8 rad,
+// where sin x is small. glibc's functions, used for larger |x|, NaN and infinities, are within
+// about half an ulp relatively (0.503 measured on the anchors).
 // Near a zero of sin or cos away from x = 0 the error is absolute, not relative: an angle error
 // of 1e-16 rad, far below any physical one.
 #pragma once
@@ -36,14 +39,15 @@ class AnchoredSinCos {
       return;
     }
     // The nearest multiple of 2^-7 by adding and removing 1.5 * 2^52 (round to nearest, the
-    // default mode; |128 x| < 2^47); + 0.0 makes -0 (x in (-2^-8, 0)) the same anchor as +0.
-    const double a = ((128 * x + kRound) - kRound) * (1.0 / 128) + 0.0;
+    // default mode; |128 x| < 2^47; ties to even). Never -0: (K + y) - K is +0 when it is 0.
+    const double a = ((128 * x + kRound) - kRound) * (1.0 / 128);
     if (a != anchor_) {
       anchor_ = a;
       sa_ = std::sin(a);
       ca_ = std::cos(a);
     }
-    // Exact: a is a multiple of ulp(x) for |x| < 2^46, and so is x - a, with |x - a| <= 2^-8.
+    // Exact: for |x| <= 2^-8, a = 0 and d = x; above, a is a multiple of ulp(x) (|x| < 2^46), and
+    // so is x - a, with |x - a| <= 2^-8.
     const double d = x - a;
     if (d == 0) {
       s = sa_;

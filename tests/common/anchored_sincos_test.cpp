@@ -14,12 +14,13 @@
 namespace mrac {
 namespace {
 
-// The contract's absolute bound: the anchor's sine or cosine and the final sum are each rounded
-// once (half an ulp of a value below 1: 2^-54 each), the correction's own rounding is below
-// 2^-8 of that and the series' error 5e-18; 2^-53 (1 + 2^-4) leaves room for glibc's sin, within 0.52 ulp rather than 0.5.
-constexpr double kAbsTolerance = 0x1p-53 * (1 + 0x1p-4);
+// The contract's absolute bound, in units of 2^-53: glibc's anchor values within 0.52 (its ulp
+// below 1 is 2^-53 at most), the sum's rounding 0.5, the series' first omitted term 0.044
+// (2^-48 / 720), the correction's rounding 0.01 (it is below 2^-8): 1.08 at most.
+constexpr double kAbsTolerance = 0x1p-53 * (1 + 0x1p-3);
 // For |x| <= 2^-8 (anchor 0) sin x is sin d itself and cos x is 1 - (1 - cos d): one rounding
-// of the result, half an ulp, and a series error below 1e-18 of it (sin d) or 5e-18 (1 - cos d, of 1): within an ulp.
+// of the result, half an ulp, and a series error below 1e-18 of sin x, or 5e-18 of cos x (0.05
+// of its ulp): within an ulp of the exact value.
 constexpr double kSmallAngleUlps = 1.0;
 
 double ulp(double v) {
@@ -31,7 +32,7 @@ bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == s
 
 TEST(AnchoredSinCos, IsWithinTheBoundOfTheExactValues) {
   std::mt19937_64 rng(3);
-  for (double range : {1.0, 10.0, 1000.0, 1e6}) {
+  for (double range : {1.0, 10.0, 1000.0, 1e6, 0x1p40}) {
     std::uniform_real_distribution<double> pick(-range, range);
     double worst = 0;
     for (int i = 0; i < 200000; ++i) {
@@ -43,23 +44,27 @@ TEST(AnchoredSinCos, IsWithinTheBoundOfTheExactValues) {
       worst = std::max({worst, std::abs(static_cast<double>(s - sinl(xs))), std::abs(static_cast<double>(c - cosl(xs)))});
     }
     EXPECT_LE(worst, kAbsTolerance) << "|x| < " << range;
-    // The bound is reached, not loose by orders: a series cut one term short would exceed it.
+    // The bound is nearly reached, not loose by orders: a series cut one term short exceeds it.
     EXPECT_GT(worst, 0.25 * kAbsTolerance) << "|x| < " << range;
   }
 }
 
 TEST(AnchoredSinCos, IsRelativelyAccurateForSmallAngles) {
   std::mt19937_64 rng(4);
-  std::uniform_real_distribution<double> exponent(-300, -8);
+  std::uniform_real_distribution<double> exponent(-1074, -8);
   std::bernoulli_distribution negative(0.5);
-  for (int i = 0; i < 200000; ++i) {
-    const double x = (negative(rng) ? -1 : 1) * std::exp2(exponent(rng));
+  // Subnormals, the smallest, and the ties at the anchor's edge (2^-8 rounds to the anchor 0).
+  std::vector<double> xs = {0x1p-1074, 0x1p-1030, 0x1p-1022, 0x1p-8, std::nextafter(0x1p-8, 0.0)};
+  for (int i = 0; i < 200000; ++i) xs.push_back(std::exp2(exponent(rng)));
+  for (double magnitude : xs) {
+    const double x = (negative(rng) ? -1 : 1) * magnitude;
     AnchoredSinCos f;
     double s, c;
     f.at(x, s, c);
     const double es = static_cast<double>(sinl(static_cast<long double>(x)));
     ASSERT_LE(std::abs(static_cast<double>(s - sinl(static_cast<long double>(x)))), kSmallAngleUlps * ulp(es)) << x;
-    ASSERT_LE(std::abs(static_cast<double>(c - cosl(static_cast<long double>(x)))), kSmallAngleUlps * ulp(1.0)) << x;
+    const double ec = static_cast<double>(cosl(static_cast<long double>(x)));
+    ASSERT_LE(std::abs(static_cast<double>(c - cosl(static_cast<long double>(x)))), kSmallAngleUlps * ulp(ec)) << x;
     ASSERT_EQ(std::signbit(s), std::signbit(x)) << x;
   }
 }
@@ -75,7 +80,11 @@ TEST(AnchoredSinCos, GivesTheBitsOfAFreshObjectWhateverCameBefore) {
   for (int i = 0; i < 100000; ++i) {
     switch (kind(rng)) {
       case 0: x = jump(rng); break;
-      case 1: x = std::nearbyint(x * 128) / 128 + (i % 2 ? 1e-17 : -1e-17); break;  // astride an anchor
+      case 1: {  // astride an anchor, or on a tie between two
+        const double a = std::nearbyint(x * 128) / 128;
+        x = i % 3 == 0 ? a + 1.0 / 256 : std::nextafter(a, i % 2 ? 1e300 : -1e300);
+        break;
+      }
       case 2: break;                                                              // the same x again
       default: x += creep(rng);
     }

@@ -29,6 +29,10 @@ TEST(ExciteClosingLoop, DesignedMotionSeparatesFrictionWhereTrajectory02DoesNot)
   if (!std::filesystem::exists(std::filesystem::path(data_dir()) / "trajectory_02.csv"))
     GTEST_SKIP() << "double-pendulum logs not found in " << data_dir();
   const std::string runs = temp_dir("excite_closing_loop");
+  // MRAC_RUNS is unset however the test ends (an ASSERT returns from inside the seeds' loop).
+  struct RunsVariable {
+    ~RunsVariable() { ::unsetenv("MRAC_RUNS"); }
+  } runs_variable;
   ::setenv("MRAC_RUNS", runs.c_str(), 1);
   ::setenv("MRAC_DOUBLE_PENDULUM_DIR", std::filesystem::absolute(data_dir()).string().c_str(), 1);
   const std::string E = source_path("data/examples/excitation/");
@@ -68,11 +72,11 @@ TEST(ExciteClosingLoop, DesignedMotionSeparatesFrictionWhereTrajectory02DoesNot)
   const json& fr = design["robot"]["friction"];
   constexpr int kSeeds = 6;
   struct Errors {
-    double sum = 0, lowest = 1e300, highest = 0;
+    double sum = 0, lowest = 1e300, highest = 0;  // [relative]
   };
   std::map<std::string, Errors> designed_errors, played_errors;
   for (int seed = 1; seed <= kSeeds; ++seed) {
-    const std::string S = runs + "/seeds/s" + std::to_string(seed);
+    const std::string S = runs + "/excite_seeds/s" + std::to_string(seed);
     std::filesystem::create_directories(S + "/excite_dp");
     for (const char* f : {"trajectory.csv", "log_0_trajectory_02.csv"})
       std::filesystem::copy_file(runs + "/excite_dp/" + f, S + "/excite_dp/" + f);
@@ -114,7 +118,6 @@ TEST(ExciteClosingLoop, DesignedMotionSeparatesFrictionWhereTrajectory02DoesNot)
     // (measured: spreads 1.6 to 3.4 points on means of 23 to 38 %).
     EXPECT_LT(played.highest - played.lowest, mean_played / 5) << name;
   }
-  ::unsetenv("MRAC_RUNS");
 }
 
 }  // namespace
