@@ -83,7 +83,11 @@ void drop_stale_rows(const std::string& file, Eigen::VectorXd& t, Eigen::MatrixX
 }  // namespace
 
 RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int min_samples) {
-  const CsvTable table = read_csv(spec.file);
+  // Only the mapped columns are parsed: a logger's other columns (status text, a ROS frame id,
+  // NaN where a sensor was off) are none of the fit's business.
+  std::vector<std::string> mapped{spec.t};
+  for (const auto* names : {&spec.q, &spec.tau, &spec.qdot, &spec.qddot}) mapped.insert(mapped.end(), names->begin(), names->end());
+  const CsvTable table = read_csv(spec.file, &mapped);
   const std::string cols = spec.json_path + ".columns";
   RawLog log;
   log.file = spec.file;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string_view>
 
 #include "common/error.h"
@@ -89,7 +90,9 @@ std::size_t CsvTable::index(const std::string& name) const {
 }
 
 const std::vector<double>& CsvTable::column(const std::string& name) const {
-  return columns[index(name)];
+  const std::size_t j = index(name);
+  if (!read.empty() && !read[j]) throw std::logic_error(source + ": column \"" + name + "\" was not selected for reading");
+  return columns[j];
 }
 
 // "1,5": a decimal comma (digits on both sides of a comma).
@@ -158,7 +161,7 @@ std::vector<std::string> split_checked(const std::string& line, const std::strin
 
 }  // namespace
 
-CsvTable parse_csv(const std::string& text_in, const std::string& source) {
+CsvTable parse_csv(const std::string& text_in, const std::string& source, const std::vector<std::string>* only) {
   CsvTable table;
   table.source = source;
   // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first name.
@@ -187,6 +190,10 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source) {
         fail(where(source, line_number, j + 1), "duplicate column name \"" + table.header[j] + "\"");
   }
   table.columns.assign(table.header.size(), {});
+  table.read.assign(table.header.size(), only ? 0 : 1);
+  if (only)
+    for (std::size_t j = 0; j < table.header.size(); ++j)
+      table.read[j] = std::find(only->begin(), only->end(), table.header[j]) != only->end();
   while (in.next(line)) {
     ++line_number;
     if (trim(line).empty() || is_comment(line)) continue;
@@ -202,6 +209,7 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source) {
                (decimal_commas ? " (decimal commas? numbers must use '.' as the decimal point)" : ""));
     }
     for (std::size_t j = 0; j < fields.size(); ++j) {
+      if (!table.read[j]) continue;
       const std::string& f = fields[j];
       double value = 0;
       if (!parse_number(f, value))
@@ -221,7 +229,7 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source) {
   return table;
 }
 
-CsvTable read_csv(const std::string& path) {
+CsvTable read_csv(const std::string& path, const std::vector<std::string>* only) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) fail(path, "is a directory, not a CSV file");
   std::ifstream in(path, std::ios::binary);
@@ -239,7 +247,7 @@ CsvTable read_csv(const std::string& path) {
     buffer << in.rdbuf();
     text = buffer.str();
   }
-  return parse_csv(text, path);
+  return parse_csv(text, path, only);
 }
 
 void require_strictly_increasing(const CsvTable& table, const std::string& name) {

@@ -11,12 +11,14 @@ namespace mrac {
 struct CsvTable {
   std::string source;                      // file name, for messages
   std::vector<std::string> header;
-  std::vector<std::vector<double>> columns;  // columns[j][i]: column j, data row i
+  std::vector<std::vector<double>> columns;  // columns[j][i]: column j, data row i (empty if not read)
+  std::vector<char> read;                  // read[j]: column j was parsed (every one, unless selected)
   std::vector<std::size_t> lines;          // file line number of each data row (1-based)
 
-  std::size_t rows() const { return columns.empty() ? 0 : columns[0].size(); }
+  std::size_t rows() const { return lines.size(); }
   bool has(const std::string& name) const;
-  // The column's values; an InputError naming the file and listing the columns if absent.
+  // The column's values; an InputError naming the file and listing the columns if absent;
+  // std::logic_error if it is in the file but was not selected for reading.
   const std::vector<double>& column(const std::string& name) const;
   std::size_t index(const std::string& name) const;
 };
@@ -27,8 +29,12 @@ struct CsvTable {
 // mark, CRLF or CR-only line ends, blank lines, lines whose first non-blank character is '#'
 // (comments, anywhere), fields in double quotes ("" for a quote inside), and a trailing comma
 // on the header or on the rows. Throws InputError naming file:line:column and the rule broken.
-CsvTable read_csv(const std::string& path);
-CsvTable parse_csv(const std::string& text, const std::string& source);
+// With `only` given, the columns it names are the ones parsed and kept (names it has that the
+// file lacks are left to column() to refuse); the others' fields may hold anything, text or
+// NaN, as a real log's status and time-stamp columns do, and cost no memory. Every row must
+// still have the header's number of fields.
+CsvTable read_csv(const std::string& path, const std::vector<std::string>* only = nullptr);
+CsvTable parse_csv(const std::string& text, const std::string& source, const std::vector<std::string>* only = nullptr);
 
 // Refuses a column that is not strictly increasing, naming the first offending line.
 void require_strictly_increasing(const CsvTable& table, const std::string& column);

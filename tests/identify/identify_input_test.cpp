@@ -67,6 +67,30 @@ TEST_F(IdentifyInput, TextInANumericFieldNamesLineAndColumn) {
   expect_log_error("time,pos1,pos2,tau1,tau2\n0,0,0,0,0\n0.01,0,0,abc,0\n", {"arm.csv:3:4:", "\"abc\" is not a number"});
 }
 
+// Columns the mapping does not name are not the fit's: a logger's status text, a ROS frame id,
+// NaN where a sensor was off, an empty field. The fit is that of the log without them, bit for
+// bit; the mapped columns stay strict (the tests above), and so does every row's field count.
+TEST_F(IdentifyInput, ColumnsTheMappingDoesNotNameMayHoldAnything) {
+  const auto fit = [&](const std::string& text) {
+    write_text(dir + "/arm.csv", text);
+    SyntheticArm arm;
+    const Design design = parse_design(synthetic_design(arm.theta, kLog + std::string(R"(, "plots": false)")),
+                                       dir + "/design.json", dir);
+    return identify::identify(design, identify::read_identify_spec(design)).estimate.phi;
+  };
+  std::string plain = "time,pos1,pos2,tau1,tau2\n", wide = "frame_id,time,mode,pos1,pos2,tau1,spare,tau2\n";
+  for (int i = 0; i < 100; ++i) {
+    const double t = i * 0.01;
+    const std::string T = std::to_string(t), p1 = std::to_string(std::sin(t)), p2 = std::to_string(std::cos(2 * t));
+    plain += T + "," + p1 + "," + p2 + ",1,2\n";
+    wide += "base_link," + T + "," + (i % 2 ? "tracking" : "") + "," + p1 + "," + p2 + ",1," + (i % 3 ? "nan" : "inf") + ",2\n";
+  }
+  const Eigen::VectorXd expected = fit(plain);
+  EXPECT_TRUE(matrices_near(fit(wide), expected, 0.0));
+  // A row short of a field is refused, whichever columns are mapped.
+  expect_log_error("frame_id,time,pos1,pos2,tau1,tau2\nx,0,0,0,0,0\nx,0.01,0,0,0\n", {"arm.csv:3:", "row has 5 fields"});
+}
+
 TEST_F(IdentifyInput, NonMonotonicTimeNamesLineAndColumn) {
   expect_log_error("time,pos1,pos2,tau1,tau2\n0,0,0,0,0\n0.02,0,0,0,0\n0.01,0,0,0,0\n",
                    {"arm.csv:4:1:", "strictly increasing"});

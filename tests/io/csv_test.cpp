@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
 #include "io/csv.h"
@@ -72,6 +74,31 @@ TEST(CsvReader, NamesTheFaultsItRefuses) {
     parse_csv("a,b,c,d\n1,2,3,4,5\n", "log.csv");
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()).find("decimal"), std::string::npos) << e.what();
+  }
+}
+
+// Selected columns: the others' fields are not parsed (text, NaN, empty), and asking for one
+// of them is the caller's bug, not the file's; the selected ones stay strict.
+TEST(CsvReader, ReadsOnlyTheSelectedColumns) {
+  const std::vector<std::string> only = {"t", "tau1", "absent"};
+  const CsvTable t = parse_csv("t,mode,q1,tau1\n0,run,nan,-1.25\n0.01,,x,3e-2\n", "s.csv", &only);
+  EXPECT_EQ(t.rows(), 2u);
+  EXPECT_EQ(t.column("t"), (std::vector<double>{0, 0.01}));
+  EXPECT_EQ(t.column("tau1"), (std::vector<double>{-1.25, 3e-2}));
+  EXPECT_TRUE(t.columns[1].empty() && t.columns[2].empty());
+  EXPECT_THROW(t.column("q1"), std::logic_error);
+  EXPECT_THROW(t.column("absent"), InputError);  // named in `only`, not in the file
+  try {
+    parse_csv("t,mode,tau1\n0,run,nan\n", "s.csv", &only);
+    ADD_FAILURE() << "a NaN in a selected column was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.csv:2:3"), std::string::npos) << e.what();
+  }
+  try {
+    parse_csv("t,mode,tau1\n0,run\n", "s.csv", &only);
+    ADD_FAILURE() << "a short row was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("row has 2 fields"), std::string::npos) << e.what();
   }
 }
 
