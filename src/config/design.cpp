@@ -734,7 +734,8 @@ SignalSpec read_signal(const Node& node, const std::string& directory) {
     const std::string time_column = r.string("time_column", "t");
     // The effective design names the file absolutely, as a trajectory's: it reruns from any folder.
     if (Json* twin = node.twin()) (*twin)["file"] = std::filesystem::absolute(file).lexically_normal().string();
-    const CsvTable table = read_csv(file);
+    const std::vector<std::string> only{time_column, column};  // the file's other columns are not read
+    const CsvTable table = read_csv(file, &only);
     s.times = table.column(time_column);
     s.values = table.column(column);
     require_strictly_increasing(table, time_column);
@@ -757,10 +758,10 @@ TrajectorySpec read_trajectory(const Node& node, int n, const std::string& direc
   r.finish();
   // The effective design names the file absolutely, so that it loads from any output folder.
   if (Json* twin = node.twin()) (*twin)["file"] = std::filesystem::absolute(tr.file).lexically_normal().string();
-  const CsvTable table = read_csv(tr.file);
   std::vector<std::string> needed{tr.time_column};
   for (const char* prefix : {"q", "qdot", "qddot"})
     for (int i = 1; i <= n; ++i) needed.push_back(prefix + std::to_string(i));
+  const CsvTable table = read_csv(tr.file, &needed);  // the file's other columns are not read
   const std::string last = std::to_string(n);
   for (const auto& name : needed) {
     if (table.has(name)) continue;

@@ -312,6 +312,28 @@ TEST(TrajectoryPlayback, InitialStateDefaultsToTheFirstSample) {
   EXPECT_EQ(simtest::design_from(j).scenario.qdot0[1], kPaperMotions[1].qdot(0));
 }
 
+// A table's columns the playback does not use are not read: text there (an exporter's label
+// column, an empty field) changes nothing. Before, any non-number in the file refused it.
+TEST(TrajectoryPlayback, ColumnsItDoesNotUseMayHoldText) {
+  const std::string dir = testing::temp_dir("trajectory_text_column");
+  write_table(dir + "/traj.csv", kPaperMotions, 0.0, 0.2, 1e-3);
+  const std::string plain = testing::read_text(dir + "/traj.csv");
+  std::string labelled;
+  std::size_t at = 0;
+  for (int line = 0; at < plain.size(); ++line) {
+    const std::size_t end = plain.find('\n', at);
+    labelled += plain.substr(at, end - at) + (line == 0 ? ",phase" : line % 2 ? ",swing" : ",") + "\n";
+    at = end + 1;
+  }
+  testing::write_text(dir + "/labelled.csv", labelled);
+  const simtest::Run a = simtest::run(paper_trajectory_design(dir + "/traj.csv", 0.2));
+  const simtest::Run b = simtest::run(paper_trajectory_design(dir + "/labelled.csv", 0.2));
+  ASSERT_FALSE(b.result.diverged);
+  ASSERT_GT(a.log.rows.size(), 100u);  // 0.2 s at 0.7 ms
+  ASSERT_EQ(a.log.rows.size(), b.log.rows.size());
+  for (std::size_t k = 0; k < a.log.rows.size(); ++k) ASSERT_EQ(a.log.rows[k], b.log.rows[k]) << "row " << k;
+}
+
 // ---- (4) after the end, q is held -----------------------------------------------------------
 
 TEST(TrajectoryPlayback, HeldAtTheLastPositionAfterTheEnd) {
