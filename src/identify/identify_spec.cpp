@@ -100,6 +100,11 @@ LogSpec read_log(const Node& node, int n, const std::string& directory) {
         require((*target)[j] > 0, x->path(), "must be > 0 (a unit conversion; the direction is log.sign's)");
     }
   }
+  if (auto x = r.find("t_scale")) {
+    log.t_scale = x->number();
+    require(log.t_scale > 0 && std::isfinite(log.t_scale), x->path(),
+            "must be a finite number > 0: seconds per unit of the time column (0.001 for ms, 1e-9 for ns)");
+  }
   r.finish();
   return log;
 }

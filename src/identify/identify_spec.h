@@ -21,6 +21,7 @@ struct LogSpec {
   Eigen::VectorXd offset;   // [rad] per joint
   Eigen::VectorXd q_scale;  // > 0 per joint: rad (or m) per logged unit, e.g. pi/180 for degrees
   Eigen::VectorXd tau_scale;  // > 0 per joint: N m per logged unit, e.g. torque constant x gear ratio
+  double t_scale = 1;         // > 0: s per logged unit of the time column (1e-9 for ROS's nanoseconds)
 };
 
 struct FilterSpec {

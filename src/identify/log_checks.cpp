@@ -112,13 +112,15 @@ void check_time(const Columns& c, const Eigen::VectorXd& t, LogDiagnostics& d) {
   d.max_dt = *std::max_element(steps.begin(), steps.end());
   d.dt_jitter = d.median_dt > 0 ? mad(steps) / d.median_dt : 0;
   check_gaps(c, t, d);
+  // Refused, not warned: every rate, derivative and cutoff would be off by the same factor, and a
+  // resampling at resample_dt of a span in ns would need a grid of 1e12 samples.
   if (d.median_dt >= kMillisecondStep && t.size() > kMillisecondRows)
-    d.findings.push_back(c.file + ": column \"" + c.t + "\": the median time step is " + num(d.median_dt) +
-                         " over " + std::to_string(t.size()) + " rows, which looks like milliseconds (an arm is "
-                         "logged at 2 Hz or faster, so steps of " + num(kMillisecondStep) + " s or more over more than " +
-                         std::to_string(kMillisecondRows) + " rows are implausible in seconds): convert the column "
-                         "to seconds; the toolkit reads t in s, and resample_dt, trim and the filter cutoff are in s "
-                         "and Hz");
+    fail(c.file + ": column \"" + c.t + "\"",
+         "the median time step is " + num(d.median_dt) + " s over " + std::to_string(t.size()) +
+             " rows, which is implausible in seconds (an arm is logged at 2 Hz or faster, so steps of " +
+             num(kMillisecondStep) + " s or more over more than " + std::to_string(kMillisecondRows) +
+             " rows cannot be seconds): the column is in milliseconds, microseconds or nanoseconds (ROS); give the "
+             "log's t_scale, the seconds per unit: 0.001, 1e-6 or 1e-9");
 }
 
 std::string q_column_list(const std::vector<std::string>& q) {
@@ -225,7 +227,7 @@ double median(std::vector<double> v) {
 std::string millisecond_hint(const LogDiagnostics& d) {
   if (!(d.median_dt >= kMillisecondStep)) return "";
   return " (its median time step is " + num(d.median_dt) +
-         " s: are the times in milliseconds? the toolkit reads t in seconds)";
+         " s: are the times in milliseconds? the toolkit reads t in seconds; the log's t_scale converts them)";
 }
 
 std::vector<std::size_t> non_stale_rows(const Eigen::MatrixXd& q) {

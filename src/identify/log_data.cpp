@@ -13,6 +13,9 @@ namespace mrac::identify {
 
 namespace {
 
+// resample_dt may refine a log's own step (a 100 Hz log at 1 kHz is 10x), not invent it.
+constexpr double kMaxUpsampling = 100;
+
 std::size_t header_line(const CsvTable& table) { return table.lines.empty() ? 1 : table.lines.front() - 1; }
 
 Eigen::VectorXd column(const CsvTable& table, const std::string& name, const std::string& mapped_by) {
@@ -93,7 +96,7 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
   log.file = spec.file;
   log.name = std::filesystem::path(spec.file).stem().string();
   log.raw_rows = table.rows();
-  Eigen::VectorXd t = column(table, spec.t, cols + ".t");
+  Eigen::VectorXd t = spec.t_scale * column(table, spec.t, cols + ".t");  // [s]
   Eigen::MatrixXd q = columns(table, spec.q, cols + ".q");
   Eigen::MatrixXd tau = columns(table, spec.tau, cols + ".tau");
   const bool has_qd = !spec.qdot.empty(), has_qdd = !spec.qddot.empty();
@@ -125,6 +128,13 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
     const double span = t[rows - 1] - t[0];
     const Eigen::Index n = static_cast<Eigen::Index>(std::floor(span / pre.resample_dt * (1 + 1e-12))) + 1;
     if (n < 3) fail(spec.file, "too few samples: the log spans " + format_number(span) + " s, less than 2 resample_dt");
+    // Upsampling beyond this makes no sample the log has: the time column's unit is wrong, or
+    // resample_dt is (a grid of 1e12 samples would not fit in memory).
+    if (static_cast<double>(n) > kMaxUpsampling * static_cast<double>(rows))
+      fail(spec.file, "preprocess.resample_dt " + format_number(pre.resample_dt) + " s over the log's span of " +
+                          format_number(span) + " s makes " + format_number(static_cast<double>(n)) + " samples from " +
+                          std::to_string(rows) + " rows, over " + format_number(kMaxUpsampling) +
+                          " times as many: is the time column in seconds? (the log's t_scale converts ms, us or ns)");
     Eigen::VectorXd grid = t[0] + pre.resample_dt * Eigen::VectorXd::LinSpaced(n, 0, static_cast<double>(n - 1)).array();
     q = resample(t, q, grid);
     tau = resample(t, tau, grid);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "common/error.h"
+#include "common/number_text.h"
 #include "config/design.h"
 #include "identify/identify.h"
 #include "identify/synthetic_log.h"
@@ -89,6 +90,38 @@ TEST_F(IdentifyInput, ColumnsTheMappingDoesNotNameMayHoldAnything) {
   EXPECT_TRUE(matrices_near(fit(wide), expected, 0.0));
   // A row short of a field is refused, whichever columns are mapped.
   expect_log_error("frame_id,time,pos1,pos2,tau1,tau2\nx,0,0,0,0,0\nx,0.01,0,0,0\n", {"arm.csv:3:", "row has 5 fields"});
+}
+
+// A time column in another unit: t_scale converts it, to the fit of the log in seconds; without
+// it, a log in ms over 1000 rows is refused (LogChecks.MillisecondStampsAreRefused), and a short
+// log in ns that resample_dt would turn into a grid of 1e12 samples too, before allocating it
+// (it ended in std::bad_alloc, exit 1).
+TEST_F(IdentifyInput, TScaleConvertsTheTimeColumnAndAWrongUnitIsRefused) {
+  const auto fit = [&](const std::string& text, const std::string& log_extra, const std::string& body_extra) {
+    write_text(dir + "/arm.csv", text);
+    SyntheticArm arm;
+    std::string log = kLog;
+    log.insert(log.size() - 1, log_extra);
+    const Design design = parse_design(synthetic_design(arm.theta, log + body_extra), dir + "/design.json", dir);
+    return identify::identify(design, identify::read_identify_spec(design)).estimate.phi;
+  };
+  std::string seconds = "time,pos1,pos2,tau1,tau2\n", millis = seconds, nanos = seconds;
+  for (int i = 0; i < 1500; ++i) {
+    const double t = i / 512.0;  // exact in decimal at every scale below
+    const std::string rest = "," + std::to_string(std::sin(t)) + "," + std::to_string(std::cos(2 * t)) + ",1,2\n";
+    seconds += format_number(t) + rest;
+    millis += format_number(1000 * t) + rest;
+    if (i < 500) nanos += format_number(1e18 + 1e9 * t) + rest;  // UNIX time in ns, as ROS stamps
+  }
+  const std::string plain = R"(, "plots": false)";
+  const Eigen::VectorXd expected = fit(seconds, "", plain);
+  // (1000 t) 0.001 is t to an ulp: the fit to 1e-9 of its values.
+  EXPECT_TRUE(matrices_near(fit(millis, R"(, "t_scale": 0.001)", plain), expected, 1e-9 * expected.cwiseAbs().maxCoeff()));
+  expect_log_error(millis, {"arm.csv: column \"time\"", "implausible in seconds", "t_scale"});
+  expect_log_error(nanos, {"arm.csv", "preprocess.resample_dt 0.01 s", "samples from 500 rows", "t_scale"},
+                   kLog + std::string(R"(, "preprocess": {"resample_dt": 0.01}, "plots": false)"));
+  expect_log_error(seconds, {"identify.log.t_scale", "must be a finite number > 0"},
+                   R"("log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}, "t_scale": 0})");
 }
 
 TEST_F(IdentifyInput, NonMonotonicTimeNamesLineAndColumn) {

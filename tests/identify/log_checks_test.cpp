@@ -158,15 +158,22 @@ TEST(LogChecks, GapsAreCountedWithTheLongest) {
   EXPECT_TRUE(has(d, "the longest 0.02 s after t = 2.4 s: preprocess.resample_dt interpolates")) << all(d);
 }
 
-// Stamps in ms at 1 kHz are flagged; the same log in seconds, and a short slow log, are not.
-TEST(LogChecks, MillisecondStampsAreFlagged) {
+// Stamps in ms at 1 kHz are refused, with the scale to give (until stop 27 they were warned,
+// and the fit went on with every rate off by 1000); the same log in seconds, and a short slow
+// log, are not.
+TEST(LogChecks, MillisecondStampsAreRefused) {
   Log log = make_log({.rows = 3000, .dt = 0.001, .q_noise = 1e-4});
   EXPECT_TRUE(diagnose(log, false).findings.empty()) << all(diagnose(log, false));
   log.t *= 1000;
-  const auto d = diagnose(log, false);
-  EXPECT_NEAR(d.median_dt, 1, 1e-9);
-  ASSERT_EQ(d.findings.size(), 1u) << all(d);
-  EXPECT_TRUE(has(d, "column \"time\": the median time step is 1 over 3000 rows, which looks like milliseconds")) << all(d);
+  try {
+    diagnose(log, false);
+    ADD_FAILURE() << "stamps in ms accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    for (const char* part : {"column \"time\"", "the median time step is 1 s over 3000 rows", "implausible in seconds",
+                             "t_scale", "0.001, 1e-6 or 1e-9"})
+      EXPECT_NE(m.find(part), std::string::npos) << m << "\n  lacks: " << part;
+  }
   const auto slow = diagnose(make_log({.rows = 500, .dt = 1, .q_noise = 1e-4}), false);
   EXPECT_TRUE(slow.findings.empty()) << all(slow);
 }
