@@ -290,6 +290,50 @@ double velocity_lag_samples(const Eigen::VectorXd& t, const Eigen::VectorXd& x, 
   return static_cast<double>(peak) - max_lag + offset;
 }
 
+namespace {
+// No arm joint travels 20 rad (3.2 turns) or 20 m in one log unless it turns continuously; a
+// joint logged in degrees travels 57 times its radians, in encoder counts thousands.
+constexpr double kMaxJointSpan = 20;  // [rad] or [m]
+// A step of more than pi between samples while the median step is a hundredth of it: an angle
+// wrapped to +-pi (the joint would have turned half a revolution within one sample).
+constexpr double kWrapStep = 3.14159265358979323846;
+constexpr double kWrapMedianShare = 0.01;
+}  // namespace
+
+void check_units(const std::string& file, const std::vector<std::string>& q_columns,
+                 const std::vector<std::string>& tau_columns, const Eigen::MatrixXd& q, const Eigen::MatrixXd& tau,
+                 const std::vector<std::size_t>& lines, LogDiagnostics& d) {
+  const Eigen::Index N = q.rows();
+  if (N < 2) return;
+  for (Eigen::Index j = 0; j < q.cols(); ++j) {
+    const std::string column = file + ": column \"" + q_columns[static_cast<std::size_t>(j)] + "\"";
+    const double lo = q.col(j).minCoeff(), hi = q.col(j).maxCoeff();
+    std::vector<double> steps;
+    std::size_t jumps = 0, first = 0;
+    for (Eigen::Index i = 1; i < N; ++i) {
+      const double step = std::abs(q(i, j) - q(i - 1, j));
+      steps.push_back(step);
+      if (step > kWrapStep && !jumps++) first = static_cast<std::size_t>(i);
+    }
+    const double median_step = median(steps);
+    if (jumps > 0 && median_step < kWrapMedianShare * kWrapStep)
+      d.findings.push_back(column + ": " + count_of(jumps, "jump") + " of more than pi between samples (the first at line " +
+                           std::to_string(lines[first]) + ", by " + num(q(static_cast<Eigen::Index>(first), j) -
+                                                                          q(static_cast<Eigen::Index>(first) - 1, j)) +
+                           ") while the median step is " + num(median_step) +
+                           ": an angle wrapped to +-pi? unwrap it (add 2 pi at each jump) before identifying");
+    else if (hi - lo > kMaxJointSpan)
+      d.findings.push_back(column + ": q spans " + num(lo) + " to " + num(hi) + " (" + num(hi - lo) +
+                           ", in rad or m after q_scale): degrees or encoder counts? q_scale converts them (pi/180, or "
+                           "2 pi / counts per turn); a joint that turns continuously may span this");
+  }
+  for (Eigen::Index j = 0; j < tau.cols(); ++j)
+    if (tau.col(j).maxCoeff() == tau.col(j).minCoeff())
+      d.findings.push_back(file + ": column \"" + tau_columns[static_cast<std::size_t>(j)] + "\": the torque is " +
+                           num(tau(0, j)) + " N m in every row: nothing was logged there? the fit cannot explain joint " +
+                           std::to_string(j + 1) + "'s dynamics with it");
+}
+
 LogDiagnostics diagnose_log(const std::string& file, const std::vector<std::string>& q_columns,
                             const std::vector<std::string>& qdot_columns, const Eigen::VectorXd& t,
                             const Eigen::MatrixXd& q, const Eigen::MatrixXd& qdot, const std::string& t_column) {

@@ -28,6 +28,14 @@ LogDiagnostics diagnose_log(const std::string& file, const std::vector<std::stri
                             const Eigen::MatrixXd& q, const Eigen::MatrixXd& qdot,
                             const std::string& t_column = "t");
 
+// Findings on a log's values once in SI units (after sign, q_scale, offset, tau_scale): a joint
+// spanning more than kMaxJointSpan (degrees or counts taken as rad), jumps of about 2 pi between
+// samples (angles wrapped to +-pi), a torque column that never changes (nothing logged there).
+// lines: the file line of each row, for the messages. Appended to d.findings.
+void check_units(const std::string& file, const std::vector<std::string>& q_columns,
+                 const std::vector<std::string>& tau_columns, const Eigen::MatrixXd& q, const Eigen::MatrixXd& tau,
+                 const std::vector<std::size_t>& lines, LogDiagnostics& d);
+
 // Indices of the rows to keep when stale rows are dropped (the first of each run of repeated q
 // is kept).
 std::vector<std::size_t> non_stale_rows(const Eigen::MatrixXd& q);

@@ -121,6 +121,7 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
     if (has_qd) qd.col(j) *= kq;
     if (has_qdd) qdd.col(j) *= kq;
   }
+  check_units(spec.file, spec.q, spec.tau, q, tau, lines, log.diagnostics);
 
   const Eigen::Index rows = t.size();
   const bool needs_even = pre.filter.enabled || !has_qd || !has_qdd;

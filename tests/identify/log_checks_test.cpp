@@ -384,5 +384,42 @@ TEST(LogChecks, DropStaleOptionIsRead) {
   }
 }
 
+// A log's values in SI units: degrees taken as rad, angles wrapped to +-pi and a torque column
+// that never changes are said; the same log in rad, unwrapped, with a torque, is not.
+TEST(LogChecks, UnitsThatCannotBeSIAreSaid) {
+  const Log log = make_log({.rows = 3000, .dt = 0.002, .q_noise = 1e-4});
+  const Eigen::Index N = log.q.rows();
+  std::vector<std::size_t> lines(static_cast<std::size_t>(N));
+  for (std::size_t i = 0; i < lines.size(); ++i) lines[i] = i + 2;
+  Eigen::MatrixXd tau(N, 2);
+  for (Eigen::Index i = 0; i < N; ++i) tau.row(i) << std::sin(0.01 * static_cast<double>(i)), 1 + 0.001 * static_cast<double>(i);
+  const auto check = [&](const Eigen::MatrixXd& q, const Eigen::MatrixXd& torque) {
+    LogDiagnostics d;
+    check_units("arm.csv", names("pos", 2), names("tau", 2), q, torque, lines, d);
+    return d;
+  };
+  const LogDiagnostics fine = check(log.q, tau);
+  EXPECT_TRUE(fine.findings.empty()) << all(fine);
+
+  const LogDiagnostics degrees = check(log.q * (180 / pi), tau);
+  EXPECT_TRUE(has(degrees, "arm.csv: column \"pos1\": q spans")) << all(degrees);
+  EXPECT_TRUE(has(degrees, "degrees or encoder counts? q_scale converts them")) << all(degrees);
+
+  // Joint 1 turning steadily through 3 revolutions, logged wrapped to [-pi, pi).
+  Eigen::MatrixXd wrapped = log.q;
+  for (Eigen::Index i = 0; i < N; ++i)
+    wrapped(i, 0) = std::remainder(6 * pi * static_cast<double>(i) / static_cast<double>(N), 2 * pi);
+  const LogDiagnostics wraps = check(wrapped, tau);
+  EXPECT_TRUE(has(wraps, "arm.csv: column \"pos1\": 3 jumps of more than pi between samples (the first at line ")) << all(wraps);
+  EXPECT_TRUE(has(wraps, "unwrap it")) << all(wraps);
+  EXPECT_FALSE(has(wraps, "pos2")) << all(wraps);
+
+  Eigen::MatrixXd dead = tau;
+  dead.col(1).setZero();
+  const LogDiagnostics no_torque = check(log.q, dead);
+  ASSERT_EQ(no_torque.findings.size(), 1u) << all(no_torque);
+  EXPECT_TRUE(has(no_torque, "arm.csv: column \"tau2\": the torque is 0 N m in every row")) << all(no_torque);
+}
+
 }  // namespace
 }  // namespace mrac::testing
