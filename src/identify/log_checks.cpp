@@ -14,6 +14,8 @@ namespace {
 // A step this many times the median is a gap: logger jitter moves a stamp by less than a step,
 // so it makes steps of at most 2x; 3x means at least two samples are missing.
 constexpr double kGapFactor = 3;
+// A gap of this many median steps is a dropped connection or a pause, not jitter.
+constexpr double kLongGapSteps = 25;
 // Time stamps in milliseconds: an arm is logged at 2 Hz or faster (slower cannot resolve its
 // dynamics), so a median step of 0.5 "s" over more than 1000 rows (over 8 minutes at under
 // 2 Hz) is implausible in seconds, while 1000 rows at 1 ms is an ordinary 1 s log.
@@ -102,6 +104,13 @@ void check_gaps(const Columns& c, const Eigen::VectorXd& t, LogDiagnostics& d) {
                        num(d.median_dt) + " s), the longest " + num(d.max_dt) + " s after t = " +
                        num(t[longest - 1]) + " s: preprocess.resample_dt interpolates linearly across them, so "
                        "the samples inside a gap are made up; cut the log where the arm moved during a gap");
+  // A gap of many samples is not a logger's hiccup: a dropped connection, a pause. Said apart,
+  // with the remedy the loader has: split the file there (identify.log takes a list of logs).
+  if (d.max_dt > kLongGapSteps * d.median_dt)
+    d.findings.push_back(c.file + ": column \"" + c.t + "\": a gap of " + num(d.max_dt) + " s after t = " +
+                         num(t[longest - 1]) + " s, about " + num(std::round(d.max_dt / d.median_dt) - 1) +
+                         " samples missing: a straight line across it is not the arm's motion; split the file there "
+                         "into two logs (identify.log takes a list) unless the arm was at rest");
 }
 
 void check_time(const Columns& c, const Eigen::VectorXd& t, LogDiagnostics& d) {

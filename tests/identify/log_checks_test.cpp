@@ -156,6 +156,19 @@ TEST(LogChecks, GapsAreCountedWithTheLongest) {
   ASSERT_EQ(d.findings.size(), 1u) << all(d);
   EXPECT_TRUE(has(d, "arm.csv: column \"time\": 3 gaps in the time stamps")) << all(d);
   EXPECT_TRUE(has(d, "the longest 0.02 s after t = 2.4 s: preprocess.resample_dt interpolates")) << all(d);
+  EXPECT_FALSE(has(d, "split the file")) << all(d);  // 10 steps: a hiccup, not a dropped connection
+}
+
+// A gap of 0.5 s (250 samples) is said apart from the hiccups, with the remedy: split the log.
+TEST(LogChecks, ALongGapIsSaidApartWithTheSplitToMake) {
+  const Log log = make_log({.rows = 3000});
+  std::vector<std::size_t> keep;
+  for (std::size_t i = 0; i < 3000; ++i)
+    if (!(i > 1000 && i < 1250)) keep.push_back(i);
+  const auto d = diagnose(rows_of(log, keep), false);
+  ASSERT_EQ(d.findings.size(), 2u) << all(d);
+  EXPECT_TRUE(has(d, "arm.csv: column \"time\": a gap of 0.5 s after t = 2 s, about 249 samples missing")) << all(d);
+  EXPECT_TRUE(has(d, "split the file there into two logs (identify.log takes a list)")) << all(d);
 }
 
 // Stamps in ms at 1 kHz are refused, with the scale to give (until stop 27 they were warned,
