@@ -108,7 +108,7 @@ void check_gaps(const Columns& c, const Eigen::VectorXd& t, LogDiagnostics& d) {
   // with the remedy the loader has: split the file there (identify.log takes a list of logs).
   if (d.max_dt > kLongGapSteps * d.median_dt)
     d.findings.push_back(c.file + ": column \"" + c.t + "\": a gap of " + num(d.max_dt) + " s after t = " +
-                         num(t[longest - 1]) + " s, about " + num(std::round(d.max_dt / d.median_dt) - 1) +
+                         num(t[longest - 1]) + " s, about " + std::to_string(std::lround(d.max_dt / d.median_dt) - 1) +
                          " samples missing: a straight line across it is not the arm's motion; split the file there "
                          "into two logs (identify.log takes a list) unless the arm was at rest");
 }
@@ -317,24 +317,29 @@ void check_units(const std::string& file, const std::vector<std::string>& q_colu
   for (Eigen::Index j = 0; j < q.cols(); ++j) {
     const std::string column = file + ": column \"" + q_columns[static_cast<std::size_t>(j)] + "\"";
     const double lo = q.col(j).minCoeff(), hi = q.col(j).maxCoeff();
+    if (hi - lo > kMaxJointSpan) {  // first: degrees wrapped to +-180 jump by 360, not by 2 pi
+      d.findings.push_back(column + ": q spans " + num(lo) + " to " + num(hi) + " (" + num(hi - lo) +
+                           ", in rad or m after q_scale): degrees or encoder counts? q_scale converts them (pi/180, or "
+                           "2 pi / counts per turn); a joint that turns continuously may span this");
+      continue;
+    }
     std::vector<double> steps;
     std::size_t jumps = 0, first = 0;
     for (Eigen::Index i = 1; i < N; ++i) {
-      const double step = std::abs(q(i, j) - q(i - 1, j));
-      steps.push_back(step);
-      if (step > kWrapStep && !jumps++) first = static_cast<std::size_t>(i);
+      const double step = q(i, j) - q(i - 1, j);
+      steps.push_back(std::abs(step));
+      // A wrap jumps by 2 pi, give or take a sample's motion; a fast joint at a low rate jumps by
+      // whatever it moved.
+      const double off_turn = step - 2 * kWrapStep * std::round(step / (2 * kWrapStep));
+      if (std::abs(step) > kWrapStep && std::abs(off_turn) < kWrapStep / 2 && !jumps++) first = static_cast<std::size_t>(i);
     }
     const double median_step = median(steps);
     if (jumps > 0 && median_step < kWrapMedianShare * kWrapStep)
-      d.findings.push_back(column + ": " + count_of(jumps, "jump") + " of more than pi between samples (the first at line " +
+      d.findings.push_back(column + ": " + count_of(jumps, "jump") + " of about 2 pi between samples (the first at line " +
                            std::to_string(lines[first]) + ", by " + num(q(static_cast<Eigen::Index>(first), j) -
                                                                           q(static_cast<Eigen::Index>(first) - 1, j)) +
                            ") while the median step is " + num(median_step) +
                            ": an angle wrapped to +-pi? unwrap it (add 2 pi at each jump) before identifying");
-    else if (hi - lo > kMaxJointSpan)
-      d.findings.push_back(column + ": q spans " + num(lo) + " to " + num(hi) + " (" + num(hi - lo) +
-                           ", in rad or m after q_scale): degrees or encoder counts? q_scale converts them (pi/180, or "
-                           "2 pi / counts per turn); a joint that turns continuously may span this");
   }
   for (Eigen::Index j = 0; j < tau.cols(); ++j)
     if (tau.col(j).maxCoeff() == tau.col(j).minCoeff())

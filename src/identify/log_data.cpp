@@ -127,15 +127,17 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
   const bool needs_even = pre.filter.enabled || !has_qd || !has_qdd;
   if (pre.resample_dt > 0) {
     const double span = t[rows - 1] - t[0];
-    const Eigen::Index n = static_cast<Eigen::Index>(std::floor(span / pre.resample_dt * (1 + 1e-12))) + 1;
-    if (n < 3) fail(spec.file, "too few samples: the log spans " + format_number(span) + " s, less than 2 resample_dt");
+    const double count = std::floor(span / pre.resample_dt * (1 + 1e-12)) + 1;
     // Upsampling beyond this makes no sample the log has: the time column's unit is wrong, or
-    // resample_dt is (a grid of 1e12 samples would not fit in memory).
-    if (static_cast<double>(n) > kMaxUpsampling * static_cast<double>(rows))
-      fail(spec.file, "preprocess.resample_dt " + format_number(pre.resample_dt) + " s over the log's span of " +
-                          format_number(span) + " s makes " + format_number(static_cast<double>(n)) + " samples from " +
+    // resample_dt is (a grid of 1e12 samples would not fit in memory). Checked on the double,
+    // before the cast, which a span of 1e30 s would overflow.
+    if (count > kMaxUpsampling * static_cast<double>(rows))
+      fail(spec.file, "identify.preprocess.resample_dt " + format_number(pre.resample_dt) + " s over the log's span of " +
+                          format_number(span) + " s makes " + format_number(count) + " samples from " +
                           std::to_string(rows) + " rows, over " + format_number(kMaxUpsampling) +
                           " times as many: is the time column in seconds? (the log's t_scale converts ms, us or ns)");
+    const auto n = static_cast<Eigen::Index>(count);
+    if (n < 3) fail(spec.file, "too few samples: the log spans " + format_number(span) + " s, less than 2 resample_dt");
     Eigen::VectorXd grid = t[0] + pre.resample_dt * Eigen::VectorXd::LinSpaced(n, 0, static_cast<double>(n - 1)).array();
     q = resample(t, q, grid);
     tau = resample(t, tau, grid);

@@ -665,7 +665,7 @@ class Extractor {
     std::string text = refused_.front().second;
     for (std::size_t k = 1; k < refused_.size(); ++k) {
       const int line = link_line(refused_[k].first);
-      text += std::string(k > 1 ? "; " : "; and ") + "link '" + refused_[k].first + "'" +
+      text += std::string(k + 1 == refused_.size() ? "; and " : "; ") + "link '" + refused_[k].first + "'" +
               (line > 0 ? " (line " + std::to_string(line) + ")" : "") + ": " + refused_[k].second;
     }
     fail(link_where(source_, refused_.front().first),

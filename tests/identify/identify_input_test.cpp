@@ -118,10 +118,35 @@ TEST_F(IdentifyInput, TScaleConvertsTheTimeColumnAndAWrongUnitIsRefused) {
   // (1000 t) 0.001 is t to an ulp: the fit to 1e-9 of its values.
   EXPECT_TRUE(matrices_near(fit(millis, R"(, "t_scale": 0.001)", plain), expected, 1e-9 * expected.cwiseAbs().maxCoeff()));
   expect_log_error(millis, {"arm.csv: column \"time\"", "implausible in seconds", "t_scale"});
-  expect_log_error(nanos, {"arm.csv", "preprocess.resample_dt 0.01 s", "samples from 500 rows", "t_scale"},
+  expect_log_error(nanos, {"arm.csv", "identify.preprocess.resample_dt 0.01 s", "samples from 500 rows", "t_scale"},
                    kLog + std::string(R"(, "preprocess": {"resample_dt": 0.01}, "plots": false)"));
   expect_log_error(seconds, {"identify.log.t_scale", "must be a finite number > 0"},
                    R"("log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}, "t_scale": 0})");
+}
+
+// The unit checks see the log in SI units: positions in degrees are said, unless q_scale
+// converts them.
+TEST_F(IdentifyInput, DegreesAreSaidUnlessQScaleConvertsThem) {
+  std::string degrees = "time,pos1,pos2,tau1,tau2\n";
+  for (int i = 0; i < 1000; ++i) {
+    const double t = i * 0.01;
+    degrees += format_number(t) + "," + format_number(180 / M_PI * std::sin(t)) + "," +
+               format_number(180 / M_PI * std::cos(2 * t)) + "," + format_number(std::sin(3 * t)) + "," +
+               format_number(std::cos(t)) + "\n";
+  }
+  write_text(dir + "/arm.csv", degrees);
+  const auto warnings = [&](const std::string& log_extra) {
+    SyntheticArm arm;
+    std::string log = kLog;
+    log.insert(log.size() - 1, log_extra);
+    const Design design = parse_design(synthetic_design(arm.theta, log + R"(, "plots": false)"), dir + "/design.json", dir);
+    std::string all;
+    for (const auto& w : identify::identify(design, identify::read_identify_spec(design)).warnings) all += w + "\n";
+    return all;
+  };
+  EXPECT_NE(warnings("").find("arm.csv: column \"pos1\": q spans"), std::string::npos) << warnings("");
+  const std::string converted = warnings(R"(, "q_scale": 0.017453292519943295)");
+  EXPECT_EQ(converted.find("q spans"), std::string::npos) << converted;
 }
 
 TEST_F(IdentifyInput, NonMonotonicTimeNamesLineAndColumn) {

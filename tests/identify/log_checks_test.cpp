@@ -423,9 +423,18 @@ TEST(LogChecks, UnitsThatCannotBeSIAreSaid) {
   for (Eigen::Index i = 0; i < N; ++i)
     wrapped(i, 0) = std::remainder(6 * pi * static_cast<double>(i) / static_cast<double>(N), 2 * pi);
   const LogDiagnostics wraps = check(wrapped, tau);
-  EXPECT_TRUE(has(wraps, "arm.csv: column \"pos1\": 3 jumps of more than pi between samples (the first at line ")) << all(wraps);
+  EXPECT_TRUE(has(wraps, "arm.csv: column \"pos1\": 3 jumps of about 2 pi between samples (the first at line ")) << all(wraps);
   EXPECT_TRUE(has(wraps, "unwrap it")) << all(wraps);
   EXPECT_FALSE(has(wraps, "pos2")) << all(wraps);
+  // The same in degrees, wrapped to +-180: units, not a wrap, are what to say.
+  const LogDiagnostics wrapped_degrees = check(wrapped * (180 / pi), tau);
+  EXPECT_TRUE(has(wrapped_degrees, "column \"pos1\": q spans")) << all(wrapped_degrees);
+  EXPECT_FALSE(has(wrapped_degrees, "unwrap")) << all(wrapped_degrees);
+  // A fast joint at a low rate jumps by what it moved (here 4 rad at a few samples), not by 2 pi.
+  Eigen::MatrixXd fast = log.q;
+  for (Eigen::Index i = 500; i < N; i += 500) fast.col(0).tail(N - i).array() += (i / 500) % 2 ? 4.0 : -4.0;
+  const LogDiagnostics fast_joint = check(fast, tau);
+  EXPECT_FALSE(has(fast_joint, "unwrap")) << all(fast_joint);
 
   Eigen::MatrixXd dead = tau;
   dead.col(1).setZero();
