@@ -8,18 +8,17 @@
 //   cos x = cos a - (sin a sin d + cos a (1 - cos d)),
 // sin d and 1 - cos d by their Taylor series, truncated where the next term is below 5e-18 of
 // the result's scale. Only a change of anchor calls glibc; an angle crosses one every 0.45
-// degrees, a few hundred times in a 10 s run of the paper's arm. A coarser grid needs longer
-// series: 2^-5 rad with a term more in each was 4 % faster on the sampled run than glibc, this
-// grid 12 % (bench `paper_mrac_10s_1kHz_discrete_zoh_rk4`).
+// degrees. A coarser grid needs longer series, which cost more than the calls they save (the
+// figures, against glibc's sincos: docs/runtime.md, "Speed").
 //
 // A function of x alone: the same x gives the same bits whatever was asked before, so a model
 // that keeps one gives what a fresh model gives (results do not depend on the order of calls).
 // Accuracy (tests/common/anchored_sincos_test.cpp): within 2^-53 (1 + 2^-3) (1.25e-16)
 // absolutely for |x| < 2^40 rad (glibc's 0.52 ulp on the anchor's values, half an ulp for the
 // sum's rounding, 0.044 2^-53 for the series' first omitted term, 0.01 for the correction's
-// rounding: 1.08 2^-53 at most; 1.04 found), and within an ulp relatively for |x| <= 2^-8 rad,
-// where sin x is small. glibc's functions, used for larger |x|, NaN and infinities, are within
-// about half an ulp relatively (0.503 measured on the anchors).
+// rounding: 1.08 2^-53 at most; the test's samples reach 1.03), and within an ulp relatively
+// for |x| <= 2^-8 rad, where sin x is small. glibc's functions, used on the anchors (tested
+// there: within 0.52 ulp), for larger |x|, NaN and infinities, are within about half an ulp.
 // Near a zero of sin or cos away from x = 0 the error is absolute, not relative: an angle error
 // of 1e-16 rad, far below any physical one.
 #pragma once

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 
 #include "common/error.h"
 
@@ -305,7 +306,7 @@ namespace {
 constexpr double kMaxJointSpan = 20;  // [rad] or [m]
 // A step of more than pi between samples while the median step is a hundredth of it: an angle
 // wrapped to +-pi (the joint would have turned half a revolution within one sample).
-constexpr double kWrapStep = 3.14159265358979323846;
+constexpr double kWrapStep = std::numbers::pi;
 constexpr double kWrapMedianShare = 0.01;
 }  // namespace
 

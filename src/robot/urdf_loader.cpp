@@ -55,18 +55,23 @@ struct ElementLines {
 };
 thread_local const ElementLines* t_lines = nullptr;
 
-std::string element_where(const std::string& source, const char* kind, const std::map<std::string, int>* lines,
-                          const std::string& name) {
-  int line = 0;
-  if (lines)
-    if (const auto it = lines->find(name); it != lines->end()) line = it->second;
+// The element's line in the file being loaded, 0 when not known.
+int element_line(const std::map<std::string, int>* lines, const std::string& name) {
+  if (!lines) return 0;
+  const auto it = lines->find(name);
+  return it == lines->end() ? 0 : it->second;
+}
+int joint_line(const std::string& name) { return element_line(t_lines ? &t_lines->joint : nullptr, name); }
+int link_line(const std::string& name) { return element_line(t_lines ? &t_lines->link : nullptr, name); }
+
+std::string element_where(const std::string& source, const char* kind, int line, const std::string& name) {
   return source + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + kind + " '" + name + "'";
 }
 std::string joint_where(const std::string& source, const std::string& name) {
-  return element_where(source, "joint", t_lines ? &t_lines->joint : nullptr, name);
+  return element_where(source, "joint", joint_line(name), name);
 }
 std::string link_where(const std::string& source, const std::string& name) {
-  return element_where(source, "link", t_lines ? &t_lines->link : nullptr, name);
+  return element_where(source, "link", link_line(name), name);
 }
 
 // ---- Parsing -------------------------------------------------------------------------------
@@ -728,16 +733,6 @@ class Extractor {
     }
   }
 
-  static int link_line(const std::string& link) {  // 0: not known
-    if (!t_lines) return 0;
-    const auto it = t_lines->link.find(link);
-    return it == t_lines->link.end() ? 0 : it->second;
-  }
-  static int joint_line(const std::string& joint) {  // 0: not known
-    if (!t_lines) return 0;
-    const auto it = t_lines->joint.find(joint);
-    return it == t_lines->joint.end() ? 0 : it->second;
-  }
 
   // The whole locked_joints object to write: the locks given, then every loose joint at 0 (or its
   // limit nearest 0), a mimic left out when its leader is locked with them (it follows), one of a

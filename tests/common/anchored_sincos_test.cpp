@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -44,9 +45,23 @@ TEST(AnchoredSinCos, IsWithinTheBoundOfTheExactValues) {
       worst = std::max({worst, std::abs(static_cast<double>(s - sinl(xs))), std::abs(static_cast<double>(c - cosl(xs)))});
     }
     EXPECT_LE(worst, kAbsTolerance) << "|x| < " << range;
-    // The bound is nearly reached, not loose by orders: a series cut one term short exceeds it.
-    EXPECT_GT(worst, 0.25 * kAbsTolerance) << "|x| < " << range;
+    // The bound is nearly reached (1.02 to 1.03 2^-53 here): 2^-53 alone would not hold, and a
+    // series cut one term short exceeds it by orders.
+    EXPECT_GT(worst, 0x1p-53) << "|x| < " << range;
   }
+}
+
+// The budget's first term: glibc's sine and cosine on the anchors themselves, k / 128 rad up to
+// 512 rad, within 0.52 ulp of the exact values (0.515 at most here).
+TEST(AnchoredSinCos, GlibcIsWithinTheBudgetOnTheAnchors) {
+  double worst = 0;
+  for (int k = -(1 << 16); k <= (1 << 16); ++k) {
+    const double a = k / 128.0;
+    const long double exact_s = sinl(static_cast<long double>(a)), exact_c = cosl(static_cast<long double>(a));
+    if (k != 0) worst = std::max(worst, std::abs(static_cast<double>(std::sin(a) - exact_s)) / ulp(static_cast<double>(exact_s)));
+    worst = std::max(worst, std::abs(static_cast<double>(std::cos(a) - exact_c)) / ulp(static_cast<double>(exact_c)));
+  }
+  EXPECT_LE(worst, 0.52);
 }
 
 TEST(AnchoredSinCos, IsRelativelyAccurateForSmallAngles) {
