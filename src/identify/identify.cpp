@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <iomanip>
 #include <nlohmann/json.hpp>
@@ -21,6 +22,32 @@ namespace {
 // The two-link constraint's boundary, relative: the determinant to theta1 theta2, and theta1 and
 // theta2 to their sum.
 constexpr double kBoundary = 1e-6;
+
+// A log's torques against what the design's robot predicts for its motion: beyond this factor
+// either way, a unit (mN m is 1000, N cm 100, a motor current without its torque constant and
+// gear ratio 10 or more) or a robot.theta far off; a CAD model's errors are a factor of 2 or so.
+constexpr double kTorqueScaleWarning = 10;
+
+// The scale s that fits the design's predicted torques W phi_nominal to the logged ones y (least
+// squares: s = p.y / p.p), said when it is far from 1: the fit would absorb it into every
+// parameter and look as good as with the right unit.
+void check_torque_scale(LogFit& f, const Eigen::VectorXd& phi_nominal, std::vector<std::string>& warnings) {
+  const Eigen::VectorXd p = f.regression.W * phi_nominal;
+  const double pp = p.squaredNorm();
+  if (!(pp > 0) || f.regression.y.size() != p.size()) return;
+  const double s = p.dot(f.regression.y) / pp;
+  f.design_torque_scale = s;
+  char scale[32];
+  std::snprintf(scale, sizeof scale, "%.4g", s);
+  const std::string head = f.log.file + ": the logged torques are ";
+  if (s < 0)
+    warnings.push_back(head + "against what the design's robot predicts for this motion (the best scale between them is " +
+                       scale + "): a sign convention (log.sign), or a robot.theta far off?");
+  else if (s > kTorqueScaleWarning || s < 1 / kTorqueScaleWarning)
+    warnings.push_back(head + scale + " times what the design's robot predicts for this motion (least squares): a "
+                       "torque unit (mN m is 1000: log.tau_scale 0.001; a motor current needs its torque constant times the "
+                       "gear ratio), or a robot.theta far off? The fit absorbs such a factor into every parameter");
+}
 
 using Json = nlohmann::json;
 
@@ -311,6 +338,12 @@ IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
   for (const auto* group : {&result.identification, &result.validation})
     for (const LogFit& f : *group)
       for (const std::string& finding : f.log.diagnostics.findings) result.warnings.push_back(finding);
+  if (design.robot.theta.size() > 0) {  // (an arm to be identified from OLS may have none)
+    const Eigen::VectorXd nominal =
+        make_phi(layout, design.robot.theta, design.robot.viscous, design.robot.coulomb, Eigen::VectorXd());
+    for (auto* group : {&result.identification, &result.validation})
+      for (LogFit& f : *group) check_torque_scale(f, nominal, result.warnings);
+  }
   result.ols = ordinary_least_squares(least);
   Eigen::VectorXd initial;
   if (spec.initial == "ols") {
@@ -435,7 +468,11 @@ std::string result_to_json(const Design& design, const IdentifySpec& spec, const
   j["torque_rms"] = vec(r.identification_stacked.torque_rms);
   j["relative_torque_error"] = r.identification_stacked.relative_error;
   Json logs = Json::array();
-  for (const auto& f : r.identification) logs.push_back(metrics_json(f.metrics, f.log.file));
+  const auto scale = [](const LogFit& f) { return std::isfinite(f.design_torque_scale) ? Json(f.design_torque_scale) : Json(nullptr); };
+  for (const auto& f : r.identification) {
+    logs.push_back(metrics_json(f.metrics, f.log.file));
+    logs.back()["design_torque_scale"] = scale(f);
+  }
   j["identification"] = {{"logs", logs}, {"stacked", metrics_json(r.identification_stacked, "")}};
   Json diagnostics = Json::array();
   for (const auto* group : {&r.identification, &r.validation})
@@ -447,7 +484,10 @@ std::string result_to_json(const Design& design, const IdentifySpec& spec, const
     }
   j["log_diagnostics"] = diagnostics;
   Json val = Json::array();
-  for (const auto& f : r.validation) val.push_back(metrics_json(f.metrics, f.log.file));
+  for (const auto& f : r.validation) {
+    val.push_back(metrics_json(f.metrics, f.log.file));
+    val.back()["design_torque_scale"] = scale(f);
+  }
   j["validation"] = val;
   j["condition_number"] = r.excitation.condition_number;  // null when rank deficient (infinite)
   j["rank"] = r.excitation.rank;

@@ -2,6 +2,7 @@
 // run_identify_command (identify_command.h) wraps it with file outputs.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,9 @@ struct LogFit {
   ProcessedLog log;
   Regression regression;
   Metrics metrics;   // of the identified parameters
+  // The least-squares factor from the torques the design's robot predicts for this log's motion
+  // to the logged ones (1 for a right model in the right unit; NaN without a robot.theta).
+  double design_torque_scale = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Comparison {

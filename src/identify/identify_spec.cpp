@@ -105,6 +105,16 @@ LogSpec read_log(const Node& node, int n, const std::string& directory) {
     require(log.t_scale > 0 && std::isfinite(log.t_scale), x->path(),
             "must be a finite number > 0: seconds per unit of the time column (0.001 for ms, 1e-9 for ns)");
   }
+  if (auto x = r.find("lines")) {
+    const std::string rule = "must be [first, last]: the file's line numbers (1-based, as messages name them) of the "
+                             "log's first and last rows, first <= last";
+    require(x->json().is_array() && x->elements().size() == 2, x->path(), rule);
+    const auto items = x->elements();
+    const int first = items[0].integer(), last = items[1].integer();
+    require(first >= 1 && first <= last, x->path(), rule + " (got [" + std::to_string(first) + ", " + std::to_string(last) + "])");
+    log.first_line = static_cast<std::size_t>(first);
+    log.last_line = static_cast<std::size_t>(last);
+  }
   r.finish();
   return log;
 }
@@ -158,6 +168,7 @@ PreprocessSpec read_preprocess(const Node& node) {
     require(p.decimate >= 1, x->path(), "must be a whole number >= 1");
   }
   if (auto x = r.find("drop_stale")) p.drop_stale = x->boolean();
+  if (auto x = r.find("despike")) p.despike = x->boolean();
   r.finish();
   return p;
 }

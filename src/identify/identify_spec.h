@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct LogSpec {
   Eigen::VectorXd q_scale;  // > 0 per joint: rad (or m) per logged unit, e.g. pi/180 for degrees
   Eigen::VectorXd tau_scale;  // > 0 per joint: N m per logged unit, e.g. torque constant x gear ratio
   double t_scale = 1;         // > 0: s per logged unit of the time column (1e-9 for ROS's nanoseconds)
+  // The file's lines [first, last] (1-based, as messages name them) whose data rows are the log:
+  // one run of a file that holds two, or the part before a long gap. 0, 0: every row.
+  std::size_t first_line = 0, last_line = 0;
 };
 
 struct FilterSpec {
@@ -48,6 +52,8 @@ struct PreprocessSpec {
   int decimate = 1;         // keep every k-th sample (after trimming)
   bool drop_stale = false;  // drop rows repeating the previous row's q (a logger faster than its
                             // drives), before resampling, so that interpolation bridges them
+  bool despike = false;     // replace glitches (identify/log_checks.h's spikes()) in q, tau and a logged
+                            // qdot by their neighbours' median, before resampling
 };
 
 struct FrictionModel {

@@ -59,6 +59,7 @@ struct Columns {
   const std::string& t;
   const std::vector<std::string>& q;
   const std::vector<std::string>& qdot;
+  const std::vector<std::size_t>* lines;  // the file line of each row, or nullptr
 };
 
 std::string num(double value) {
@@ -92,6 +93,16 @@ void check_sizes(const Columns& c, const Eigen::VectorXd& t, const Eigen::Matrix
                      std::to_string(c.qdot.size()) + " columns) does not match q");
 }
 
+// ", each with its lines: \"lines\": [a, b] and [c, d]" for a split before row i, when the file's
+// lines are known.
+std::string split_at(const Columns& c, Eigen::Index i) {
+  if (!c.lines || c.lines->size() <= static_cast<std::size_t>(i)) return "";
+  const auto& l = *c.lines;
+  const auto k = static_cast<std::size_t>(i);
+  return ", each with its file lines: \"lines\": [" + std::to_string(l.front()) + ", " + std::to_string(l[k - 1]) + "] and [" +
+         std::to_string(l[k]) + ", " + std::to_string(l.back()) + "]";
+}
+
 void check_gaps(const Columns& c, const Eigen::VectorXd& t, LogDiagnostics& d) {
   Eigen::Index longest = 1;
   for (Eigen::Index i = 1; i < t.size(); ++i) {
@@ -110,8 +121,8 @@ void check_gaps(const Columns& c, const Eigen::VectorXd& t, LogDiagnostics& d) {
   if (d.max_dt > kLongGapSteps * d.median_dt)
     d.findings.push_back(c.file + ": column \"" + c.t + "\": a gap of " + num(d.max_dt) + " s after t = " +
                          num(t[longest - 1]) + " s, about " + std::to_string(std::lround(d.max_dt / d.median_dt) - 1) +
-                         " samples missing: a straight line across it is not the arm's motion; split the file there "
-                         "into two logs (identify.log takes a list) unless the arm was at rest");
+                         " samples missing: a straight line across it is not the arm's motion; unless the arm was "
+                         "at rest, fit the parts as two logs (identify.log takes a list)" + split_at(c, longest));
 }
 
 void check_time(const Columns& c, const Eigen::VectorXd& t, LogDiagnostics& d) {
@@ -308,6 +319,60 @@ constexpr double kMaxJointSpan = 20;  // [rad] or [m]
 // wrapped to +-pi (the joint would have turned half a revolution within one sample).
 constexpr double kWrapStep = std::numbers::pi;
 constexpr double kWrapMedianShare = 0.01;
+// A glitch: a sample farther from the median of the kSpikeWindow samples around it than
+// kSpikeFactor times the column's spread between its kSpikeTail and 1 - kSpikeTail quantiles.
+// No motion moves one sample so far from its neighbours: the spread bounds the distance between
+// any two samples but the tails' 2 %; for noise alone it is 4.65 std, so the threshold is 14
+// std, which a Gaussian sample never reaches. Up to two glitches in a row are found.
+constexpr int kSpikeWindow = 5;
+constexpr double kSpikeFactor = 3;
+constexpr double kSpikeTail = 0.01;
+}  // namespace
+
+std::vector<Eigen::Index> spikes(const Eigen::VectorXd& x, Eigen::VectorXd* medians) {
+  const Eigen::Index N = x.size();
+  std::vector<Eigen::Index> out;
+  if (N < kSpikeWindow) return out;
+  std::vector<double> sorted(x.data(), x.data() + N);
+  std::sort(sorted.begin(), sorted.end());
+  const auto rank = [&](double share) { return sorted[static_cast<std::size_t>(share * static_cast<double>(N - 1) + 0.5)]; };
+  const double spread = rank(1 - kSpikeTail) - rank(kSpikeTail);
+  if (!(spread > 0)) return out;  // a column at rest has no scale to judge a sample by
+  constexpr Eigen::Index half = kSpikeWindow / 2;
+  double window[kSpikeWindow];
+  for (Eigen::Index i = 0; i < N; ++i) {
+    const Eigen::Index a = std::max<Eigen::Index>(0, i - half), b = std::min(N - 1, i + half);
+    const auto m = static_cast<std::size_t>(b - a + 1);
+    for (std::size_t k = 0; k < m; ++k) window[k] = x[a + static_cast<Eigen::Index>(k)];
+    std::nth_element(window, window + m / 2, window + m);
+    if (std::abs(x[i] - window[m / 2]) > kSpikeFactor * spread) {
+      out.push_back(i);
+      if (medians) (*medians)[i] = window[m / 2];
+    }
+  }
+  return out;
+}
+
+std::size_t despike(Eigen::Ref<Eigen::VectorXd> x, Eigen::Index& first, double& first_value, double& replaced_by) {
+  Eigen::VectorXd medians = Eigen::VectorXd::Zero(x.size());
+  const Eigen::VectorXd before = x;
+  const auto found = spikes(before, &medians);
+  for (Eigen::Index i : found) x[i] = medians[i];
+  if (!found.empty()) first = found.front(), first_value = before[first], replaced_by = medians[first];
+  return found.size();
+}
+
+namespace {
+
+// "column \"tau1\": 1 sample far off its neighbours (line 2001: 1e+06 where their median is
+// 0.12 N m)".
+std::string spike_text(const std::string& column, std::size_t count, std::size_t line, double value, double median,
+                       const char* unit) {
+  return column + ": " + count_of(count, "sample") + " far off " + (count == 1 ? "its" : "their") + " neighbours (" +
+         std::string(count == 1 ? "" : "the first ") + "at line " + std::to_string(line) + ": " + num(value) +
+         " where their median is " + num(median) + " " + unit + ")";
+}
+
 }  // namespace
 
 void check_units(const std::string& file, const std::vector<std::string>& q_columns,
@@ -315,15 +380,37 @@ void check_units(const std::string& file, const std::vector<std::string>& q_colu
                  const std::vector<std::size_t>& lines, LogDiagnostics& d) {
   const Eigen::Index N = q.rows();
   if (N < 2) return;
+  // Glitches first: a q glitch of 100 rad is not a joint in degrees.
+  const auto glitches = [&](const Eigen::VectorXd& x, const std::string& column, const char* unit) {
+    Eigen::VectorXd medians = Eigen::VectorXd::Zero(x.size());
+    const auto found = spikes(x, &medians);
+    if (!found.empty())
+      d.findings.push_back(spike_text(column, found.size(), lines[static_cast<std::size_t>(found.front())], x[found.front()],
+                                      medians[found.front()], unit) +
+                           ": a logging glitch? A least-squares fit squares it, and it can outweigh the whole log; "
+                           "preprocess.despike replaces such samples by their neighbours' median");
+    return found;
+  };
+  for (Eigen::Index j = 0; j < tau.cols(); ++j)
+    glitches(tau.col(j), file + ": column \"" + tau_columns[static_cast<std::size_t>(j)] + "\"", "N m");
   for (Eigen::Index j = 0; j < q.cols(); ++j) {
     const std::string column = file + ": column \"" + q_columns[static_cast<std::size_t>(j)] + "\"";
-    const double lo = q.col(j).minCoeff(), hi = q.col(j).maxCoeff();
+    const auto found = glitches(q.col(j), column, "rad");
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (Eigen::Index i = 0, k = 0; i < N; ++i) {
+      if (k < static_cast<Eigen::Index>(found.size()) && found[static_cast<std::size_t>(k)] == i) {
+        ++k;
+        continue;
+      }
+      lo = std::min(lo, q(i, j)), hi = std::max(hi, q(i, j));
+    }
     if (hi - lo > kMaxJointSpan) {  // first: degrees wrapped to +-180 jump by 360, not by 2 pi
       d.findings.push_back(column + ": q spans " + num(lo) + " to " + num(hi) + " (" + num(hi - lo) +
                            ", in rad or m after q_scale): degrees or encoder counts? q_scale converts them (pi/180, or "
                            "2 pi / counts per turn); a joint that turns continuously may span this");
       continue;
     }
+    if (!found.empty()) continue;  // a glitch's two steps are no wraps
     std::vector<double> steps;
     std::size_t jumps = 0, first = 0;
     for (Eigen::Index i = 1; i < N; ++i) {
@@ -351,8 +438,9 @@ void check_units(const std::string& file, const std::vector<std::string>& q_colu
 
 LogDiagnostics diagnose_log(const std::string& file, const std::vector<std::string>& q_columns,
                             const std::vector<std::string>& qdot_columns, const Eigen::VectorXd& t,
-                            const Eigen::MatrixXd& q, const Eigen::MatrixXd& qdot, const std::string& t_column) {
-  const Columns c{file, t_column, q_columns, qdot_columns};
+                            const Eigen::MatrixXd& q, const Eigen::MatrixXd& qdot, const std::string& t_column,
+                            const std::vector<std::size_t>* lines) {
+  const Columns c{file, t_column, q_columns, qdot_columns, lines};
   check_sizes(c, t, q, qdot);
   LogDiagnostics d;
   check_time(c, t, d);

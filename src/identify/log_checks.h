@@ -21,20 +21,32 @@ struct LogDiagnostics {
 };
 
 // Examines a log as read (before any pre-processing): t, q (N x n), optional qdot (N x n, empty
-// when not logged). t_column names the time column in the findings. Sizes that disagree are an
-// InputError naming the file.
+// when not logged). t_column names the time column in the findings; lines, when given, the file
+// line of each row (a long gap's finding then says the log.lines of the two parts). Sizes that
+// disagree are an InputError naming the file.
 LogDiagnostics diagnose_log(const std::string& file, const std::vector<std::string>& q_columns,
                             const std::vector<std::string>& qdot_columns, const Eigen::VectorXd& t,
                             const Eigen::MatrixXd& q, const Eigen::MatrixXd& qdot,
-                            const std::string& t_column = "t");
+                            const std::string& t_column = "t", const std::vector<std::size_t>* lines = nullptr);
 
-// Findings on a log's values once in SI units (after sign, q_scale, offset, tau_scale): a joint
+// Findings on a log's values once in SI units (after sign, q_scale, offset, tau_scale): glitches
+// (spikes() in any q or tau column, with the first's line), a joint
 // spanning more than kMaxJointSpan (degrees or counts taken as rad), jumps of about 2 pi between
 // samples (angles wrapped to +-pi), a torque column that never changes (nothing logged there).
 // lines: the file line of each row, for the messages. Appended to d.findings.
 void check_units(const std::string& file, const std::vector<std::string>& q_columns,
                  const std::vector<std::string>& tau_columns, const Eigen::MatrixXd& q, const Eigen::MatrixXd& tau,
                  const std::vector<std::size_t>& lines, LogDiagnostics& d);
+
+// The samples of x far off their neighbours (logging glitches): farther from the median of the
+// 5 samples around them (fewer at the ends) than 3 x the spread between x's 1 % and 99 %
+// quantiles; none when that spread is 0 or x has fewer than 5 samples. medians (sized as x), when
+// given, receives the neighbours' median at each one found.
+std::vector<Eigen::Index> spikes(const Eigen::VectorXd& x, Eigen::VectorXd* medians = nullptr);
+
+// Replaces those samples by their neighbours' median (preprocess.despike); returns how many, and
+// for the first its index, its value and the median that replaced it.
+std::size_t despike(Eigen::Ref<Eigen::VectorXd> x, Eigen::Index& first, double& first_value, double& replaced_by);
 
 // Indices of the rows to keep when stale rows are dropped (the first of each run of repeated q
 // is kept).

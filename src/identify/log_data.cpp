@@ -83,6 +83,58 @@ void drop_stale_rows(const std::string& file, Eigen::VectorXd& t, Eigen::MatrixX
   if (qdd.size() != 0) qdd = select_rows(qdd, rows);
 }
 
+
+// The data rows that make the log (indices into the table): those within log.lines; of rows that
+// repeat the row before them in every mapped column, time included (a logger that wrote a
+// sample twice), the first, with a note; the time of the others must increase, or the message
+// says what to do: two runs in one file are fitted as two logs, each with its lines.
+std::vector<Eigen::Index> log_rows(const CsvTable& table, const LogSpec& spec, const std::vector<std::string>& mapped,
+                                   std::vector<std::string>& notes) {
+  std::vector<const std::vector<double>*> cols;
+  for (const auto& name : mapped)
+    if (table.has(name)) cols.push_back(&table.column(name));
+  const auto& t = table.column(spec.t);
+  const std::string at_t = ":" + std::to_string(table.index(spec.t) + 1);
+  const bool windowed = spec.first_line > 0;
+  std::vector<Eigen::Index> rows;
+  std::size_t repeats = 0, first_repeat = 0;
+  for (std::size_t i = 0; i < table.rows(); ++i) {
+    const std::size_t line = table.lines[i];
+    if (windowed && (line < spec.first_line || line > spec.last_line)) continue;
+    if (!rows.empty()) {
+      const auto prev = static_cast<std::size_t>(rows.back());
+      const std::size_t prev_line = table.lines[prev];
+      if (t[i] == t[prev]) {
+        std::size_t differs = 0;
+        while (differs < cols.size() && (*cols[differs])[i] == (*cols[differs])[prev]) ++differs;
+        if (differs == cols.size()) {
+          if (repeats++ == 0) first_repeat = line;
+          continue;
+        }
+        fail(spec.file + ":" + std::to_string(line) + at_t,
+             "time " + format_number(t[i]) + " again, as on line " + std::to_string(prev_line) +
+                 ", with other values (column \"" + mapped[differs] + "\": " + format_number((*cols[differs])[i]) +
+                 " against " + format_number((*cols[differs])[prev]) +
+                 "): two samples at one time stamp (a clock coarser than the sampling?); the fit needs each sample's time");
+      }
+      if (t[i] < t[prev]) {
+        const std::size_t from = windowed ? spec.first_line : table.lines.front(),
+                          to = windowed ? std::min(spec.last_line, table.lines.back()) : table.lines.back();
+        fail(spec.file + ":" + std::to_string(line) + at_t,
+             "time goes back, from " + format_number(t[prev]) + " on line " + std::to_string(prev_line) + " to " +
+                 format_number(t[i]) + ": two runs in one file, or a clock reset? Fit each run as a log of its own, "
+                 "with \"lines\": [" + std::to_string(from) + ", " + std::to_string(prev_line) + "] and [" +
+                 std::to_string(line) + ", " + std::to_string(to) + "] (" + spec.json_path + ".lines)");
+      }
+    }
+    rows.push_back(static_cast<Eigen::Index>(i));
+  }
+  if (repeats > 0)
+    notes.push_back(spec.file + ":" + std::to_string(first_repeat) + ": " + std::to_string(repeats) + " row" +
+                    (repeats == 1 ? "" : "s") + " repeating the row before in every mapped column, time included (a "
+                    "sample written twice), from this line on: dropped");
+  return rows;
+}
 }  // namespace
 
 RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int min_samples) {
@@ -90,24 +142,35 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
   // NaN where a sensor was off) are none of the fit's business.
   std::vector<std::string> mapped{spec.t};
   for (const auto* names : {&spec.q, &spec.tau, &spec.qdot, &spec.qddot}) mapped.insert(mapped.end(), names->begin(), names->end());
-  const CsvTable table = read_csv(spec.file, &mapped);
+  const CsvTable table = read_csv(spec.file, &mapped, LastLine::drop_cut);
   const std::string cols = spec.json_path + ".columns";
   RawLog log;
   log.file = spec.file;
   log.name = std::filesystem::path(spec.file).stem().string();
-  log.raw_rows = table.rows();
-  Eigen::VectorXd t = spec.t_scale * column(table, spec.t, cols + ".t");  // [s]
-  Eigen::MatrixXd q = columns(table, spec.q, cols + ".q");
-  Eigen::MatrixXd tau = columns(table, spec.tau, cols + ".tau");
+  if (spec.first_line > 0) log.name += "_lines" + std::to_string(spec.first_line) + "-" + std::to_string(spec.last_line);
+  // Every mapped column is looked up first: a missing one is named with its mapping's path.
+  const Eigen::VectorXd t_all = column(table, spec.t, cols + ".t");
+  const Eigen::MatrixXd q_all = columns(table, spec.q, cols + ".q"), tau_all = columns(table, spec.tau, cols + ".tau");
   const bool has_qd = !spec.qdot.empty(), has_qdd = !spec.qddot.empty();
-  Eigen::MatrixXd qd = has_qd ? columns(table, spec.qdot, cols + ".qdot") : Eigen::MatrixXd();
-  Eigen::MatrixXd qdd = has_qdd ? columns(table, spec.qddot, cols + ".qddot") : Eigen::MatrixXd();
-  require_strictly_increasing(table, spec.t);
-  if (table.rows() < 3)
-    fail(spec.file, "too few samples: " + std::to_string(table.rows()) + " data rows (at least " +
-                        std::to_string(std::max(3, min_samples)) + " are needed)");
-  log.diagnostics = diagnose_log(spec.file, spec.q, spec.qdot, t, q, qd, spec.t);
-  std::vector<std::size_t> lines = table.lines;
+  const Eigen::MatrixXd qd_all = has_qd ? columns(table, spec.qdot, cols + ".qdot") : Eigen::MatrixXd();
+  const Eigen::MatrixXd qdd_all = has_qdd ? columns(table, spec.qddot, cols + ".qddot") : Eigen::MatrixXd();
+  std::vector<std::string> notes = table.warnings;
+  const std::vector<Eigen::Index> rows_used = log_rows(table, spec, mapped, notes);
+  if (rows_used.size() < 3)
+    fail(spec.file, "too few samples: " + std::to_string(rows_used.size()) + " data rows" +
+                        (spec.first_line > 0 ? " within " + spec.json_path + ".lines [" + std::to_string(spec.first_line) +
+                                                   ", " + std::to_string(spec.last_line) + "]"
+                                             : "") +
+                        " (at least " + std::to_string(std::max(3, min_samples)) + " are needed)");
+  log.raw_rows = rows_used.size();
+  Eigen::VectorXd t = spec.t_scale * select_rows(t_all, rows_used).col(0);  // [s]
+  Eigen::MatrixXd q = select_rows(q_all, rows_used), tau = select_rows(tau_all, rows_used);
+  Eigen::MatrixXd qd = has_qd ? select_rows(qd_all, rows_used) : Eigen::MatrixXd();
+  Eigen::MatrixXd qdd = has_qdd ? select_rows(qdd_all, rows_used) : Eigen::MatrixXd();
+  std::vector<std::size_t> lines;
+  for (Eigen::Index i : rows_used) lines.push_back(table.lines[static_cast<std::size_t>(i)]);
+  log.diagnostics = diagnose_log(spec.file, spec.q, spec.qdot, t, q, qd, spec.t, &lines);
+  log.diagnostics.findings.insert(log.diagnostics.findings.begin(), notes.begin(), notes.end());
   if (pre.drop_stale) drop_stale_rows(spec.file, t, q, tau, qd, qdd, lines);
 
   // Joint conventions: q_model = sign q_scale q_log + offset; derivatives take sign q_scale, the
@@ -120,6 +183,24 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
     tau.col(j) *= ktau;
     if (has_qd) qd.col(j) *= kq;
     if (has_qdd) qdd.col(j) *= kq;
+  }
+  if (pre.despike) {
+    const auto replace = [&](Eigen::MatrixXd& x, const std::vector<std::string>& names, const char* unit) {
+      for (Eigen::Index j = 0; j < x.cols(); ++j) {
+        Eigen::Index first = 0;
+        double value = 0, by = 0;
+        const std::size_t count = despike(x.col(j), first, value, by);
+        if (count > 0)
+          log.diagnostics.findings.push_back(spec.file + ":" + std::to_string(lines[static_cast<std::size_t>(first)]) +
+                                             ": column \"" + names[static_cast<std::size_t>(j)] + "\": " +
+                                             std::to_string(count) + " glitch" + (count == 1 ? "" : "es") +
+                                             " replaced by the median of " + std::string(count == 1 ? "its" : "their") + " neighbours (preprocess.despike), the "
+                                             "first " + format_number(value) + " by " + format_number(by) + " " + unit);
+      }
+    };
+    replace(q, spec.q, "rad");
+    replace(tau, spec.tau, "N m");
+    if (has_qd) replace(qd, spec.qdot, "rad/s");
   }
   check_units(spec.file, spec.q, spec.tau, q, tau, lines, log.diagnostics);
 

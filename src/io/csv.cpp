@@ -115,14 +115,18 @@ class LineReader {
     if (at_ >= text_.size()) return false;
     const std::size_t stop = std::min(text_.find(end_, at_), text_.size());
     line.assign(text_.data() + at_, stop - at_);
+    unterminated_ = stop == text_.size();
     at_ = stop + 1;
     return true;
   }
+  // The line next() returned last is the text's end, with no line break after it.
+  bool unterminated() const { return unterminated_; }
 
  private:
   std::string_view text_;
   char end_;
   std::size_t at_ = 0;
+  bool unterminated_ = false;
 };
 
 // A header of one field that holds ';' or tabs: the file uses another separator.
@@ -159,9 +163,40 @@ std::vector<std::string> split_checked(const std::string& line, const std::strin
   return fields;
 }
 
+// Data line line_number's selected fields into values (the others left as they are), or an
+// InputError naming the line and the column.
+void parse_row(const CsvTable& table, const std::string& line, std::size_t line_number, std::vector<double>& values) {
+  const std::string& source = table.source;
+  auto fields = split_checked(line, where(source, line_number, 1));
+  drop_trailing_empty(fields, table.header.size());
+  if (fields.size() != table.header.size()) {
+    // Decimal commas split each number in two: many more fields, and no decimal point anywhere.
+    const bool decimal_commas = fields.size() >= table.header.size() + (table.header.size() + 1) / 2 &&
+                                line.find('.') == std::string::npos && has_decimal_comma(line);
+    fail(where(source, line_number, std::min(fields.size(), table.header.size()) + 1),
+         "row has " + std::to_string(fields.size()) + " fields, the header has " +
+             std::to_string(table.header.size()) +
+             (decimal_commas ? " (decimal commas? numbers must use '.' as the decimal point)" : ""));
+  }
+  for (std::size_t j = 0; j < fields.size(); ++j) {
+    if (!table.read[j]) continue;
+    const std::string& f = fields[j];
+    double& value = values[j];
+    if (!parse_number(f, value))
+      fail(where(source, line_number, j + 1), "column \"" + table.header[j] + "\": \"" + f.substr(0, 40) + "\" is not a number");
+    if (!std::isfinite(value))
+      fail(where(source, line_number, j + 1), "column \"" + table.header[j] + "\": value must be finite");
+    if (std::abs(value) > kMaxMagnitude)
+      fail(where(source, line_number, j + 1),
+           "column \"" + table.header[j] + "\": " + f.substr(0, 40) +
+               " is beyond 1e100 in magnitude: not a measurement in SI units (a logging fault?)");
+  }
+}
+
 }  // namespace
 
-CsvTable parse_csv(const std::string& text_in, const std::string& source, const std::vector<std::string>* only) {
+CsvTable parse_csv(const std::string& text_in, const std::string& source, const std::vector<std::string>* only,
+                   LastLine last_line) {
   CsvTable table;
   table.source = source;
   // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first name.
@@ -194,42 +229,31 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source, const 
   if (only)
     for (std::size_t j = 0; j < table.header.size(); ++j)
       table.read[j] = std::find(only->begin(), only->end(), table.header[j]) != only->end();
+  std::vector<double> values(table.header.size());
   while (in.next(line)) {
     ++line_number;
     if (trim(line).empty() || is_comment(line)) continue;
-    auto fields = split_checked(line, where(source, line_number, 1));
-    drop_trailing_empty(fields, table.header.size());
-    if (fields.size() != table.header.size()) {
-      // Decimal commas split each number in two: many more fields, and no decimal point anywhere.
-      const bool decimal_commas = fields.size() >= table.header.size() + (table.header.size() + 1) / 2 &&
-                                  line.find('.') == std::string::npos && has_decimal_comma(line);
-      fail(where(source, line_number, std::min(fields.size(), table.header.size()) + 1),
-           "row has " + std::to_string(fields.size()) + " fields, the header has " +
-               std::to_string(table.header.size()) +
-               (decimal_commas ? " (decimal commas? numbers must use '.' as the decimal point)" : ""));
+    // The file's end with no line break after it: the line a logger was writing when it stopped.
+    const bool cut = in.unterminated();
+    try {
+      parse_row(table, line, line_number, values);
+    } catch (const InputError& e) {
+      if (!cut) throw;
+      if (last_line == LastLine::refuse)
+        fail(e.where(), e.rule() + " (the file's last line, with no line break after it: was the file cut short?)");
+      table.warnings.push_back(e.where() + ": the file's last line is cut short (" + e.rule() +
+                               ", and no line break ends it): the logger stopped while writing it; it is dropped");
+      break;
     }
-    for (std::size_t j = 0; j < fields.size(); ++j) {
-      if (!table.read[j]) continue;
-      const std::string& f = fields[j];
-      double value = 0;
-      if (!parse_number(f, value))
-        fail(where(source, line_number, j + 1),
-             "column \"" + table.header[j] + "\": \"" + f.substr(0, 40) + "\" is not a number");
-      if (!std::isfinite(value))
-        fail(where(source, line_number, j + 1), "column \"" + table.header[j] + "\": value must be finite");
-      if (std::abs(value) > kMaxMagnitude)
-        fail(where(source, line_number, j + 1),
-             "column \"" + table.header[j] + "\": " + f.substr(0, 40) +
-                 " is beyond 1e100 in magnitude: not a measurement in SI units (a logging fault?)");
-      table.columns[j].push_back(value);
-    }
+    for (std::size_t j = 0; j < values.size(); ++j)
+      if (table.read[j]) table.columns[j].push_back(values[j]);
     table.lines.push_back(line_number);
   }
   if (table.rows() == 0) fail(source, "no data rows after the header");
   return table;
 }
 
-CsvTable read_csv(const std::string& path, const std::vector<std::string>* only) {
+CsvTable read_csv(const std::string& path, const std::vector<std::string>* only, LastLine last_line) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) fail(path, "is a directory, not a CSV file");
   std::ifstream in(path, std::ios::binary);
@@ -247,7 +271,7 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>* only)
     buffer << in.rdbuf();
     text = buffer.str();
   }
-  return parse_csv(text, path, only);
+  return parse_csv(text, path, only, last_line);
 }
 
 void require_strictly_increasing(const CsvTable& table, const std::string& name) {

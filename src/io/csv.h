@@ -14,6 +14,7 @@ struct CsvTable {
   std::vector<std::vector<double>> columns;  // columns[j][i]: column j, data row i (empty if not read)
   std::vector<char> read;                  // read[j]: column j was parsed (every one, unless selected)
   std::vector<std::size_t> lines;          // file line number of each data row (1-based)
+  std::vector<std::string> warnings;       // what was read but not kept (LastLine::drop_cut), "file:line:col: ..."
 
   std::size_t rows() const { return lines.size(); }
   bool has(const std::string& name) const;
@@ -33,8 +34,14 @@ struct CsvTable {
 // file lacks are left to column() to refuse); the others' fields may hold anything, text or
 // NaN, as a real log's status and time-stamp columns do, and cost no memory. Every row must
 // still have the header's number of fields.
-CsvTable read_csv(const std::string& path, const std::vector<std::string>* only = nullptr);
-CsvTable parse_csv(const std::string& text, const std::string& source, const std::vector<std::string>* only = nullptr);
+// The file's last line, when no line break ends it and it breaks a rule (too few fields, a field
+// that is not a number): a logger stopped while writing it. LastLine::drop_cut drops it with a
+// note in `warnings` (a log); refuse, the default, refuses it as any other line, saying that the
+// file looks cut short (a trajectory or a reference, which must be whole).
+enum class LastLine { refuse, drop_cut };
+CsvTable read_csv(const std::string& path, const std::vector<std::string>* only = nullptr, LastLine last_line = LastLine::refuse);
+CsvTable parse_csv(const std::string& text, const std::string& source, const std::vector<std::string>* only = nullptr,
+                   LastLine last_line = LastLine::refuse);
 
 // Refuses a column that is not strictly increasing, naming the first offending line.
 void require_strictly_increasing(const CsvTable& table, const std::string& column);

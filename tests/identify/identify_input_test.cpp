@@ -151,7 +151,124 @@ TEST_F(IdentifyInput, DegreesAreSaidUnlessQScaleConvertsThem) {
 
 TEST_F(IdentifyInput, NonMonotonicTimeNamesLineAndColumn) {
   expect_log_error("time,pos1,pos2,tau1,tau2\n0,0,0,0,0\n0.02,0,0,0,0\n0.01,0,0,0,0\n",
-                   {"arm.csv:4:1:", "strictly increasing"});
+                   {"arm.csv:4:1:", "time goes back, from 0.02 on line 3 to 0.01",
+                    "a log of its own, with \"lines\": [2, 3] and [4, 4] (identify.log.lines)"});
+}
+
+// What real loggers leave in a file, mended as a user would by hand, to the very fit of the
+// clean log: a sample written twice (dropped, with a note), a last line cut short (dropped, with
+// a note), a second run after the first (refused, naming the two runs' lines; fitted with
+// log.lines).
+class RealLoggerFaults : public IdentifyInput {
+ protected:
+  void SetUp() override {
+    IdentifyInput::SetUp();
+    SyntheticOptions o;
+    o.duration = 4;
+    o.derivatives = false;
+    write_synthetic_log(dir + "/clean.csv", SyntheticArm(), o);
+    clean = read_text(dir + "/clean.csv");
+    std::size_t at = 0;
+    while ((at = clean.find('\n', at)) != std::string::npos) starts.push_back(++at);
+    rows = starts.size() - 1;  // after the header; starts[k] begins file line k + 2
+  }
+  identify::IdentificationResult fit(const std::string& text, const std::string& log_extra = "",
+                               const std::string& body_extra = "") {
+    write_text(dir + "/arm.csv", text);
+    std::string log = kLog;
+    log.insert(log.size() - 1, log_extra);
+    const Design design = parse_design(synthetic_design(SyntheticArm().theta, log + R"(, "plots": false)" + body_extra),
+                                       dir + "/design.json", dir);
+    return identify::identify(design, identify::read_identify_spec(design));
+  }
+  static bool said(const identify::IdentificationResult& r, const std::string& fragment) {
+    for (const auto& w : r.warnings)
+      if (w.find(fragment) != std::string::npos) return true;
+    return false;
+  }
+  std::string line(std::size_t k) const { return clean.substr(starts[k - 2], starts[k - 1] - starts[k - 2]); }
+  std::string clean;
+  std::vector<std::size_t> starts;
+  std::size_t rows = 0;
+};
+
+TEST_F(RealLoggerFaults, ARowWrittenTwiceOrALastLineCutShortIsDropped) {
+  const Eigen::VectorXd expected = fit(clean).estimate.phi;
+  std::string twice = clean;
+  twice.insert(starts[100], line(101));  // line 101's row again, as line 102
+  const auto r = fit(twice);
+  EXPECT_TRUE(matrices_near(r.estimate.phi, expected, 0.0));
+  EXPECT_TRUE(said(r, "arm.csv:102: 1 row repeating the row before in every mapped column")) << r.warnings.size();
+  const std::string last = line(rows + 1);
+  const auto cut = fit(clean + last.substr(0, last.size() / 2));
+  EXPECT_TRUE(matrices_near(cut.estimate.phi, expected, 0.0));
+  EXPECT_TRUE(said(cut, "arm.csv:" + std::to_string(rows + 2) + ":")) << rows;
+  EXPECT_TRUE(said(cut, "the file's last line is cut short"));
+}
+
+TEST_F(RealLoggerFaults, TwoRunsInOneFileAreFittedWithTheirLines) {
+  const Eigen::VectorXd expected = fit(clean).estimate.phi;
+  const std::string body = clean.substr(starts[0]);
+  const std::string two = clean + body;  // the second run restarts at t = 0 on line rows + 2
+  const std::string first = "2", last = std::to_string(rows + 1), second = std::to_string(rows + 2),
+                    end = std::to_string(2 * rows + 1);
+  expect_log_error(two, {("arm.csv:" + second + ":1:").c_str(), "time goes back",
+                         ("\"lines\": [2, " + last + "] and [" + second + ", " + end + "]").c_str()});
+  EXPECT_TRUE(matrices_near(fit(two, R"(, "lines": [2, )" + last + "]").estimate.phi, expected, 0.0));
+  EXPECT_TRUE(matrices_near(fit(two, R"(, "lines": [)" + second + ", " + end + "]").estimate.phi, expected, 0.0));
+  // Lines past the file's end select up to it; a range with too few rows, or reversed, is refused.
+  EXPECT_TRUE(matrices_near(fit(two, R"(, "lines": [)" + second + ", 999999]").estimate.phi, expected, 0.0));
+  expect_log_error(two, {"too few samples: 2 data rows within identify.log.lines [5, 6]"},
+                   R"("log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}, "lines": [5, 6]})");
+  expect_log_error(two, {"identify.log.lines", "first <= last (got [6, 5])"},
+                   R"("log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}, "lines": [6, 5]})");
+}
+
+// A single torque sample of 1e6 N m outweighs the log: said, with its line; preprocess.despike
+// replaces it by its neighbours' median, and the fit is the clean log's but for that one sample.
+TEST_F(RealLoggerFaults, AGlitchIsSaidAndDespikeMendsIt) {
+  const Eigen::VectorXd expected = fit(clean).estimate.phi;
+  std::string glitched = clean;
+  const std::string row = line(200);
+  const std::size_t comma = row.rfind(',');
+  glitched.replace(starts[198], row.size(), row.substr(0, comma) + ",1e6\n");
+  const auto raw = fit(glitched);
+  EXPECT_TRUE(said(raw, "arm.csv: column \"tau2\": 1 sample far off its neighbours (at line 200: 1e+06 where"));
+  const auto mended = fit(glitched, "", R"(, "preprocess": {"despike": true})");
+  EXPECT_TRUE(said(mended, "arm.csv:200: column \"tau2\": 1 glitch replaced by the median of its neighbours"));
+  EXPECT_FALSE(said(mended, "far off"));
+  // One of 400 samples' tau2 off by its change over two steps: the estimate moves by 1.6e-4 of
+  // its size (measured); the glitch moved it by 34 times its size.
+  const double size = expected.cwiseAbs().maxCoeff();
+  EXPECT_TRUE(matrices_near(mended.estimate.phi, expected, 1e-3 * size));
+  EXPECT_FALSE(matrices_near(raw.estimate.phi, expected, 1e-3 * size));
+}
+
+// Torques in the wrong unit fit as well as in the right one, every parameter scaled: said, against
+// what the design's robot predicts, with the key that converts them; torques of the other sign
+// (an arm of -theta) too.
+TEST_F(RealLoggerFaults, TorquesInAnotherUnitAreSaid) {
+  EXPECT_FALSE(said(fit(clean), "times what the design's robot predicts"));
+  // The factor said, to the 1e-3 that differentiating the unfiltered log leaves between the
+  // predicted torques and the exact ones.
+  const auto factor = [](const identify::IdentificationResult& r) {
+    for (const auto& w : r.warnings)
+      if (const auto at = w.find("arm.csv: the logged torques are "); at != std::string::npos && w.find(" times what the design's robot predicts") != std::string::npos)
+        return std::stod(w.substr(at + 32));
+    return 0.0;
+  };
+  const auto milli = fit(clean, R"(, "tau_scale": 1000)");
+  EXPECT_NEAR(factor(milli), 1000, 1);
+  EXPECT_TRUE(said(milli, "log.tau_scale 0.001"));
+  EXPECT_NEAR(factor(fit(clean, R"(, "tau_scale": 0.01)")), 0.01, 1e-5);
+  EXPECT_FALSE(said(fit(clean, R"(, "tau_scale": 3)"), "times what"));
+  SyntheticArm negative;
+  negative.theta = -negative.theta;
+  SyntheticOptions o;
+  o.duration = 4;
+  o.derivatives = false;
+  write_synthetic_log(dir + "/negative.csv", negative, o);
+  EXPECT_TRUE(said(fit(read_text(dir + "/negative.csv")), "arm.csv: the logged torques are against what the design's robot"));
 }
 
 TEST_F(IdentifyInput, MismatchedColumnCountNamesLine) {

@@ -168,7 +168,7 @@ TEST(LogChecks, ALongGapIsSaidApartWithTheSplitToMake) {
   const auto d = diagnose(rows_of(log, keep), false);
   ASSERT_EQ(d.findings.size(), 2u) << all(d);
   EXPECT_TRUE(has(d, "arm.csv: column \"time\": a gap of 0.5 s after t = 2 s, about 249 samples missing")) << all(d);
-  EXPECT_TRUE(has(d, "split the file there into two logs (identify.log takes a list)")) << all(d);
+  EXPECT_TRUE(has(d, "fit the parts as two logs (identify.log takes a list)")) << all(d);
 }
 
 // Stamps in ms at 1 kHz are refused, with the scale to give (until stop 27 they were warned,
@@ -399,6 +399,47 @@ TEST(LogChecks, DropStaleOptionIsRead) {
 
 // A log's values in SI units: degrees taken as rad, angles wrapped to +-pi and a torque column
 // that never changes are said; the same log in rad, unwrapped, with a torque, is not.
+// Glitches: one sample, or two in a row, far off their neighbours are found, in a smooth motion
+// and in noise; nothing is found in noise alone (1e5 Gaussian samples, the threshold 14 of their
+// std), in a quantized motion, at a step (a wrap or a fast joint's jump persists: its
+// neighbours' median follows it) or in a column at rest; despike puts back the neighbours'
+// median.
+TEST(LogChecks, GlitchesAreFoundAndNothingElse) {
+  const Log log = make_log({.rows = 3000, .dt = 0.002, .q_noise = 1e-4});
+  Eigen::VectorXd q = log.q.col(0);
+  EXPECT_TRUE(identify::spikes(q).empty());
+  Eigen::VectorXd quantized = (q / 1e-3).array().round() * 1e-3;
+  EXPECT_TRUE(identify::spikes(quantized).empty());
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss(0, 1);
+  Eigen::VectorXd noise(100000);
+  for (auto& x : noise) x = gauss(rng);
+  EXPECT_TRUE(identify::spikes(noise).empty());
+  Eigen::VectorXd step = q;
+  step.tail(1500).array() += 2 * pi;
+  EXPECT_TRUE(identify::spikes(step).empty());
+  EXPECT_TRUE(identify::spikes(Eigen::VectorXd::Constant(100, 0.3)).empty());
+
+  Eigen::VectorXd glitched = q;
+  glitched[1000] = 100;
+  glitched[2000] = glitched[2001] = -50;
+  glitched[0] = 40;  // at the end: a window of 3
+  EXPECT_EQ(identify::spikes(glitched), (std::vector<Eigen::Index>{0, 1000, 2000, 2001}));
+  noise[500] += 30;
+  EXPECT_EQ(identify::spikes(noise), (std::vector<Eigen::Index>{500}));
+
+  Eigen::Index first = -1;
+  double value = 0, by = 0;
+  EXPECT_EQ(identify::despike(glitched, first, value, by), 4u);
+  EXPECT_EQ(first, 0);
+  EXPECT_EQ(value, 40);
+  EXPECT_EQ(by, glitched[0]);
+  // Each replaced by the median of its window as logged: within the motion's change over two
+  // steps (plus the noise) of the true value.
+  for (Eigen::Index i : {0, 1000, 2000, 2001}) EXPECT_NEAR(glitched[i], q[i], 0.05) << i;
+  EXPECT_TRUE(identify::spikes(glitched).empty());
+}
+
 TEST(LogChecks, UnitsThatCannotBeSIAreSaid) {
   const Log log = make_log({.rows = 3000, .dt = 0.002, .q_noise = 1e-4});
   const Eigen::Index N = log.q.rows();
@@ -413,6 +454,18 @@ TEST(LogChecks, UnitsThatCannotBeSIAreSaid) {
   };
   const LogDiagnostics fine = check(log.q, tau);
   EXPECT_TRUE(fine.findings.empty()) << all(fine);
+
+  // A glitch of 100 rad is said as one, with its line, not as a joint in degrees; one in a
+  // torque column too.
+  Eigen::MatrixXd glitch = log.q, glitch_tau = tau;
+  glitch(1000, 0) = 100;
+  glitch_tau(200, 1) = 1e6;
+  const LogDiagnostics glitches = check(glitch, glitch_tau);
+  EXPECT_TRUE(has(glitches, "arm.csv: column \"pos1\": 1 sample far off its neighbours (at line 1002: 100 where")) << all(glitches);
+  EXPECT_TRUE(has(glitches, "arm.csv: column \"tau2\": 1 sample far off its neighbours (at line 202: 1e+06 where")) << all(glitches);
+  EXPECT_TRUE(has(glitches, "preprocess.despike")) << all(glitches);
+  EXPECT_FALSE(has(glitches, "q spans")) << all(glitches);
+  EXPECT_EQ(glitches.findings.size(), 2u) << all(glitches);
 
   const LogDiagnostics degrees = check(log.q * (180 / pi), tau);
   EXPECT_TRUE(has(degrees, "arm.csv: column \"pos1\": q spans")) << all(degrees);

@@ -102,6 +102,40 @@ TEST(CsvReader, ReadsOnlyTheSelectedColumns) {
   }
 }
 
+// A logger stopped while writing its last line: with no line break after it, that line is
+// dropped with a note when reading a log, and refused, saying the file looks cut short,
+// otherwise. A short last line that a line break ends, or a short line before the last, is a
+// malformed row either way; a whole last line without a line break is data.
+TEST(CsvReader, ALogsLastLineCutShortIsDroppedWithANote) {
+  const std::string whole = "t,q1,tau1\n0,1,2\n0.01,1.5,2.5\n";
+  const CsvTable kept = parse_csv(whole + "0.02,1.75,3", "log.csv", nullptr, LastLine::drop_cut);
+  EXPECT_EQ(kept.rows(), 3u);
+  EXPECT_TRUE(kept.warnings.empty());
+  for (const std::string cut : {"0.02,1.7", "0.02,1.75,3e", "0.02,\"1.7"}) {
+    const CsvTable t = parse_csv(whole + cut, "log.csv", nullptr, LastLine::drop_cut);
+    EXPECT_EQ(t.rows(), 2u) << cut;
+    EXPECT_EQ(t.column("q1"), (std::vector<double>{1, 1.5})) << cut;
+    ASSERT_EQ(t.warnings.size(), 1u) << cut;
+    EXPECT_EQ(t.warnings[0].rfind("log.csv:4:", 0), 0u) << t.warnings[0];
+    EXPECT_NE(t.warnings[0].find("last line is cut short"), std::string::npos) << t.warnings[0];
+    try {
+      parse_csv(whole + cut, "log.csv");
+      ADD_FAILURE() << "a cut last line was accepted without drop_cut: " << cut;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("was the file cut short?"), std::string::npos) << e.what();
+    }
+  }
+  for (const std::string& bad : {whole + "0.02,1.7\n", std::string("t,q1,tau1\n0,1\n0.01,1.5,2.5")}) {
+    try {
+      parse_csv(bad, "log.csv", nullptr, LastLine::drop_cut);
+      ADD_FAILURE() << "a short row was accepted:\n" << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("row has 2 fields"), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find("cut short"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(CsvReader, ADirectoryIsNotACsvFile) {
   const std::string dir = testing::temp_dir("csv_directory");
   try {
