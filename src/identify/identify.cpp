@@ -1,5 +1,6 @@
 #include "identify/identify.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -27,6 +28,60 @@ constexpr double kBoundary = 1e-6;
 // either way, a unit (mN m is 1000, N cm 100, a motor current without its torque constant and
 // gear ratio 10 or more) or a robot.theta far off; a CAD model's errors are a factor of 2 or so.
 constexpr double kTorqueScaleWarning = 10;
+
+// The held-out check's warning: the quarter's error twice the full fit's there, and 2 points
+// above it (a fit to 0.1 % may double to 0.2 % by noise). The real arm's four logs, one at a
+// time with the shipped preprocessing, give 1.01-1.38; the first 0.4 s of trajectory_02 (trim
+// 0.05 s) 28, its first 2 s (trim 0.25 s) 3.3 (docs/identification.md).
+constexpr double kHoldoutRatio = 2, kHoldoutExcess = 0.02;
+
+}  // namespace
+
+// By normal equations streamed over W's rows: nothing of W is copied (a long log's W is the
+// largest thing here). Column-scaled, so that the squared condition number of a well-excited
+// fit (1e3 at the warning: 1e6) costs nothing of double's precision.
+HoldoutCheck holdout_check(const std::vector<LogFit>& fits, int n, const Eigen::VectorXd& phi_full) {
+  HoldoutCheck h;
+  const Eigen::Index m = phi_full.size();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, m);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(m);
+  const auto split = [&](const Regression& r) {
+    const Eigen::Index samples = r.W.rows() / n;
+    return n * (samples - static_cast<Eigen::Index>(std::ceil(h.fraction * static_cast<double>(samples))));
+  };
+  for (const LogFit& f : fits) {
+    const Eigen::Index head = split(f.regression);
+    A.selfadjointView<Eigen::Lower>().rankUpdate(f.regression.W.topRows(head).transpose());
+    b.noalias() += f.regression.W.topRows(head).transpose() * f.regression.y.head(head);
+  }
+  A = A.selfadjointView<Eigen::Lower>();
+  Eigen::VectorXd scale = A.diagonal().cwiseSqrt();
+  for (auto& s : scale) s = s > 0 ? s : 1.0;
+  const Eigen::MatrixXd As = scale.cwiseInverse().asDiagonal() * A * scale.cwiseInverse().asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(As);
+  if (eig.info() != Eigen::Success) return h;
+  const Eigen::VectorXd& ev = eig.eigenvalues();
+  Eigen::VectorXd coeff = eig.eigenvectors().transpose() * b.cwiseQuotient(scale);
+  for (Eigen::Index i = 0; i < m; ++i)  // the pseudo-inverse, as ordinary_least_squares (sigma^2 here)
+    coeff[i] = ev[i] > kRankTolerance * kRankTolerance * ev[m - 1] ? coeff[i] / ev[i] : 0.0;
+  const Eigen::VectorXd phi_head = (eig.eigenvectors() * coeff).cwiseQuotient(scale);
+  double held = 0, in_fit = 0, measured = 0;
+  for (const LogFit& f : fits) {
+    const Eigen::Index head = split(f.regression), tail = f.regression.W.rows() - head;
+    const auto W = f.regression.W.bottomRows(tail);
+    const auto y = f.regression.y.tail(tail);
+    held += (y - W * phi_head).squaredNorm();
+    in_fit += (y - W * phi_full).squaredNorm();
+    measured += y.squaredNorm();
+  }
+  if (!(measured > 0)) return h;
+  h.error = std::sqrt(held / measured);
+  h.in_fit = std::sqrt(in_fit / measured);
+  h.warned = h.error > kHoldoutRatio * h.in_fit && h.error > h.in_fit + kHoldoutExcess;
+  return h;
+}
+
+namespace {
 
 // The scale s that fits the design's predicted torques W phi_nominal to the logged ones y (least
 // squares: s = p.y / p.p), said when it is far from 1: the fit would absorb it into every
@@ -345,6 +400,17 @@ IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
       for (LogFit& f : *group) check_torque_scale(f, nominal, result.warnings);
   }
   result.ols = ordinary_least_squares(least);
+  result.holdout = holdout_check(result.identification, n, result.ols);
+  if (result.holdout.warned) {
+    char text[256];
+    std::snprintf(text, sizeof text, "the last quarter of the identification logs, fitted without it, has a torque error of %.1f %%, "
+                  "against %.1f %% in the fit of every sample", 100 * result.holdout.error, 100 * result.holdout.in_fit);
+    result.warnings.push_back(std::string(text) +
+                              ": the estimate fits these samples without predicting others. The logs may excite too "
+                              "little (too short, or too little motion: a longer or richer one, mrac excite designs "
+                              "one), or the filter's transients at a log's ends weigh in (preprocess.trim); check the "
+                              "estimate on validation logs");
+  }
   Eigen::VectorXd initial;
   if (spec.initial == "ols") {
     initial = result.ols;
@@ -467,6 +533,9 @@ std::string result_to_json(const Design& design, const IdentifySpec& spec, const
   j["residual_std"] = e.residual_sigma;
   j["torque_rms"] = vec(r.identification_stacked.torque_rms);
   j["relative_torque_error"] = r.identification_stacked.relative_error;
+  const auto number = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
+  j["holdout"] = {{"fraction", r.holdout.fraction}, {"relative_torque_error", number(r.holdout.error)},
+                  {"in_fit_relative_torque_error", number(r.holdout.in_fit)}};
   Json logs = Json::array();
   const auto scale = [](const LogFit& f) { return std::isfinite(f.design_torque_scale) ? Json(f.design_torque_scale) : Json(nullptr); };
   for (const auto& f : r.identification) {

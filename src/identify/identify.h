@@ -36,6 +36,17 @@ struct Comparison {
   Metrics identification_stacked;
 };
 
+// Whether the fit carries over within the logs: ordinary least squares on the first 3/4 of every
+// identification log's samples, its relative torque error on the last quarter, against the full
+// fit's on that quarter. A log that excites too little (too short, too little motion) fits
+// its own samples with parameters that predict nothing: the first error far above the second.
+struct HoldoutCheck {
+  double fraction = 0.25;                                     // of each log's samples, its end
+  double error = std::numeric_limits<double>::quiet_NaN();    // ||residual|| / ||tau|| there, fitted without it
+  double in_fit = std::numeric_limits<double>::quiet_NaN();   // the same with the fit of all samples
+  bool warned = false;
+};
+
 struct IdentificationResult {
   ParameterLayout layout;
   FrictionModel friction;
@@ -43,6 +54,7 @@ struct IdentificationResult {
   Metrics identification_stacked;
   Excitation excitation;
   Eigen::VectorXd ols;            // ordinary least squares on the stacked logs
+  HoldoutCheck holdout;
   std::string initial_source;     // "design" or "ols"
   Estimate estimate;
   double correlation_factor = 1;  // variance inflation for correlated residuals (estimator.h)
@@ -65,6 +77,11 @@ struct IdentificationResult {
 };
 
 IdentificationResult identify(const Design& design, const IdentifySpec& spec);
+
+// The held-out check of the fits' regressions (n joints: each sample is n rows of W), against
+// phi_full (the fit of every sample). warned: the quarter's error above 2 x in_fit and
+// in_fit + 0.02 (identify.cpp says why).
+HoldoutCheck holdout_check(const std::vector<LogFit>& fits, int n, const Eigen::VectorXd& phi_full);
 
 // identified.json and report.md contents.
 std::string result_to_json(const Design& design, const IdentifySpec& spec, const IdentificationResult& result);

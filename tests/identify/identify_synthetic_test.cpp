@@ -355,6 +355,38 @@ namespace {
 // part) against one Householder QR of the whole column-scaled W: the same normal matrix R^T R and
 // the same solution R^-1 Q^T y, and the same ||y||^2. The columns have scales from 1e-2 to 1e2
 // (cond(W S^-1) about 10): 1e-12 relative leaves room for the blocks' other order of rounding.
+// The held-out check against closed forms: with white noise of std sigma and every column
+// excited, the held-out error is the noise's to 1 + O(p / N) (about 1.0015 here, p = 10 columns of
+// 8000 rows, 3 of them held out per 1 of them), so not warned; with exact torques and the last
+// column unexcited in the first 3/4, the full fit is exact (in_fit 0 to rounding), the first
+// 3/4's fit sets that column's parameter to 0 and misses the quarter by exactly its share.
+TEST(HoldoutCheck, AFitThatDoesNotCarryOverWithinTheLogsIsTold) {
+  const int n = 2, samples = 4000, m = 10;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> gauss(0, 1);
+  Eigen::VectorXd phi = Eigen::VectorXd::LinSpaced(m, 1, 2);
+  identify::LogFit f;
+  f.regression.W = identify::RowMatrix(n * samples, m);
+  for (Eigen::Index i = 0; i < f.regression.W.rows(); ++i)
+    for (Eigen::Index j = 0; j < m; ++j) f.regression.W(i, j) = gauss(rng);
+  const Eigen::VectorXd noise = Eigen::VectorXd::NullaryExpr(n * samples, [&] { return 0.1 * gauss(rng); });
+  f.regression.y = f.regression.W * phi + noise;
+  const Eigen::VectorXd full = f.regression.W.colPivHouseholderQr().solve(f.regression.y);
+  const identify::HoldoutCheck noisy = identify::holdout_check({f}, n, full);
+  EXPECT_NEAR(noisy.error / noisy.in_fit, 1.0, 0.01);
+  EXPECT_FALSE(noisy.warned);
+
+  const Eigen::Index head = n * (samples - samples / 4);
+  f.regression.W.col(m - 1).head(head).setZero();
+  f.regression.y = f.regression.W * phi;
+  const identify::HoldoutCheck unexcited = identify::holdout_check({f}, n, phi);
+  const auto tail = f.regression.W.bottomRows(n * samples - head);
+  const double expected = (tail.col(m - 1) * phi[m - 1]).norm() / (tail * phi).norm();
+  EXPECT_NEAR(unexcited.error, expected, 1e-9) << expected;
+  EXPECT_NEAR(unexcited.in_fit, 0, 1e-12);
+  EXPECT_TRUE(unexcited.warned);
+}
+
 TEST(LeastSquares, BlocksFoldIntoTheFactorOfTheWholeRegression) {
   constexpr double kSameFactor = 1e-12;
   std::mt19937 rng(11);
