@@ -28,6 +28,9 @@ constexpr double kBoundary = 1e-6;
 // either way, a unit (mN m is 1000, N cm 100, a motor current without its torque constant and
 // gear ratio 10 or more) or a robot.theta far off; a CAD model's errors are a factor of 2 or so.
 constexpr double kTorqueScaleWarning = 10;
+// A joint's predicted and logged torques correlated beyond this (either sign): the prediction has
+// the torque's shape, and its factor and sign can be judged.
+constexpr double kTorqueShape = 0.5;
 
 // The held-out check's warning: the quarter's error twice the full fit's there, and 2 points
 // above it (a fit to 0.1 % may double to 0.2 % by noise). The real arm's four logs, one at a
@@ -86,22 +89,56 @@ namespace {
 // The scale s that fits the design's predicted torques W phi_nominal to the logged ones y (least
 // squares: s = p.y / p.p), said when it is far from 1: the fit would absorb it into every
 // parameter and look as good as with the right unit.
-void check_torque_scale(LogFit& f, const Eigen::VectorXd& phi_nominal, std::vector<std::string>& warnings) {
+std::string three_digits(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", x);
+  return text;
+}
+
+void check_torque_scale(LogFit& f, const Eigen::VectorXd& phi_nominal, int n, std::vector<std::string>& warnings) {
   const Eigen::VectorXd p = f.regression.W * phi_nominal;
+  const Eigen::VectorXd& y = f.regression.y;
   const double pp = p.squaredNorm();
-  if (!(pp > 0) || f.regression.y.size() != p.size()) return;
-  const double s = p.dot(f.regression.y) / pp;
+  if (!(pp > 0) || y.size() != p.size()) return;
+  const double s = p.dot(y) / pp;
   f.design_torque_scale = s;
-  char scale[32];
-  std::snprintf(scale, sizeof scale, "%.4g", s);
-  const std::string head = f.log.file + ": the logged torques are ";
-  if (s < 0)
-    warnings.push_back(head + "against what the design's robot predicts for this motion (the best scale between them is " +
-                       scale + "): a sign convention (log.sign), or a robot.theta far off?");
-  else if (s > kTorqueScaleWarning || s < 1 / kTorqueScaleWarning)
-    warnings.push_back(head + scale + " times what the design's robot predicts for this motion (least squares): a "
-                       "torque unit (mN m is 1000: log.tau_scale 0.001; a motor current needs its torque constant times the "
-                       "gear ratio), or a robot.theta far off? The fit absorbs such a factor into every parameter");
+  // Per joint too: one joint's torque in another unit, or of the other sign, hides in the pooled
+  // factor (a flipped joint 1 of the real arm pools to +0.2, no warning). Judged where the
+  // prediction has the logged torque's shape (|correlation| above kTorqueShape): a wrist whose
+  // torque is friction the model lacks says nothing either way.
+  std::vector<std::string> against, scaled;
+  for (int j = 0; j < n; ++j) {
+    double pj = 0, yj = 0, py = 0;
+    for (Eigen::Index k = j; k < y.size(); k += n) pj += p[k] * p[k], yj += y[k] * y[k], py += p[k] * y[k];
+    if (!(pj > 0 && yj > 0)) continue;
+    const double c = py / std::sqrt(pj * yj), sj = py / pj;
+    const std::string joint = "joint " + std::to_string(j + 1) + " (correlation " + three_digits(c) + ", factor " + three_digits(sj) + ")";
+    if (c < -kTorqueShape) against.push_back(joint);
+    else if (c > kTorqueShape && (sj > kTorqueScaleWarning || sj < 1 / kTorqueScaleWarning)) scaled.push_back(joint);
+  }
+  const auto list = [](const std::vector<std::string>& v) {
+    std::string out;
+    for (std::size_t k = 0; k < v.size(); ++k) out += (k ? ", " : "") + v[k];
+    return out;
+  };
+  const std::string head = f.log.file + ": the logged torques ";
+  const std::string unit = "a torque unit? (mN m is 1000: log.tau_scale 0.001; a motor current needs its torque constant "
+                           "times the gear ratio), or a robot.theta far off? The fit absorbs such a factor into its parameters";
+  if (!against.empty())
+    warnings.push_back(head + "of " + list(against) + " run against what the design's robot predicts for this motion: "
+                       "the torque's sign convention is the other of the joint's? log.tau_scale -1 for that joint flips "
+                       "the torque alone (log.sign flips q and tau), or robot.theta is far off");
+  const bool pooled_off = s > kTorqueScaleWarning || (s > 0 && s < 1 / kTorqueScaleWarning);
+  if (pooled_off)
+    warnings.push_back(head + "are " + three_digits(s) + " times what the design's robot predicts for this motion (least "
+                       "squares; log.tau_scale " + three_digits(1 / s) + " would undo it" +
+                       (scaled.empty() ? "" : "; " + list(scaled)) + "): " + unit);
+  else if (!scaled.empty())
+    warnings.push_back(head + "of " + list(scaled) + " are far from what the design's robot predicts for this motion: " + unit);
+  else if (s < 0 && against.empty())
+    warnings.push_back(head + "are against what the design's robot predicts for this motion (the best factor between them "
+                       "is " + three_digits(s) + "): a sign convention (log.sign, or a negative log.tau_scale), or a "
+                       "robot.theta far off?");
 }
 
 using Json = nlohmann::json;
@@ -397,7 +434,7 @@ IdentificationResult identify(const Design& design, const IdentifySpec& spec) {
     const Eigen::VectorXd nominal =
         make_phi(layout, design.robot.theta, design.robot.viscous, design.robot.coulomb, Eigen::VectorXd());
     for (auto* group : {&result.identification, &result.validation})
-      for (LogFit& f : *group) check_torque_scale(f, nominal, result.warnings);
+      for (LogFit& f : *group) check_torque_scale(f, nominal, n, result.warnings);
   }
   result.ols = ordinary_least_squares(least);
   result.holdout = holdout_check(result.identification, n, result.ols);

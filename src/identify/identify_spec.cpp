@@ -92,13 +92,21 @@ LogSpec read_log(const Node& node, int n, const std::string& directory) {
   }
   log.offset = Eigen::VectorXd::Zero(n);
   if (auto o = r.find("offset")) log.offset = o->vector_or_scalar(n);
-  for (auto [key, target] : {std::pair{"q_scale", &log.q_scale}, {"tau_scale", &log.tau_scale}}) {
-    *target = Eigen::VectorXd::Ones(n);
-    if (auto x = r.find(key)) {
-      *target = x->vector_or_scalar(n);
-      for (int j = 0; j < n; ++j)
-        require((*target)[j] > 0, x->path(), "must be > 0 (a unit conversion; the direction is log.sign's)");
-    }
+  log.q_scale = Eigen::VectorXd::Ones(n);
+  if (auto x = r.find("q_scale")) {
+    log.q_scale = x->vector_or_scalar(n);
+    for (int j = 0; j < n; ++j)
+      require(log.q_scale[j] > 0, x->path(), "must be > 0 (a unit conversion; the direction is log.sign's)");
+  }
+  // A torque whose sign convention is the other of its joint's (a motor's, against the encoder's):
+  // a negative tau_scale flips it alone; log.sign flips q and tau together.
+  log.tau_scale = Eigen::VectorXd::Ones(n);
+  if (auto x = r.find("tau_scale")) {
+    log.tau_scale = x->vector_or_scalar(n);
+    for (int j = 0; j < n; ++j)
+      require(log.tau_scale[j] != 0 && std::isfinite(log.tau_scale[j]), x->path(),
+              "must be a finite number other than 0: N m per logged unit (negative flips the torque alone; the "
+              "joint's direction is log.sign's)");
   }
   if (auto x = r.find("t_scale")) {
     log.t_scale = x->number();

@@ -21,7 +21,7 @@ struct LogSpec {
   Eigen::VectorXd sign;     // +-1 per joint: q_model = sign q_log + offset, qdot, qddot, tau likewise
   Eigen::VectorXd offset;   // [rad] per joint
   Eigen::VectorXd q_scale;  // > 0 per joint: rad (or m) per logged unit, e.g. pi/180 for degrees
-  Eigen::VectorXd tau_scale;  // > 0 per joint: N m per logged unit, e.g. torque constant x gear ratio
+  Eigen::VectorXd tau_scale;  // != 0 per joint: N m per logged unit, e.g. torque constant x gear ratio (< 0 flips the torque alone)
   double t_scale = 1;         // > 0: s per logged unit of the time column (1e-9 for ROS's nanoseconds)
   // The file's lines [first, last] (1-based, as messages name them) whose data rows are the log:
   // one run of a file that holds two, or the part before a long gap. 0, 0: every row.

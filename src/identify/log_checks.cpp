@@ -320,35 +320,91 @@ constexpr double kMaxJointSpan = 20;  // [rad] or [m]
 constexpr double kWrapStep = std::numbers::pi;
 constexpr double kWrapMedianShare = 0.01;
 // A glitch: a sample farther from the median of the kSpikeWindow samples around it than
-// kSpikeFactor times the column's spread between its kSpikeTail and 1 - kSpikeTail quantiles.
-// No motion moves one sample so far from its neighbours: the spread bounds the distance between
-// any two samples but the tails' 2 %; for noise alone it is 4.65 std, so the threshold is 14
-// std, which a Gaussian sample never reaches. Up to two glitches in a row are found.
-constexpr int kSpikeWindow = 5;
-constexpr double kSpikeFactor = 3;
-constexpr double kSpikeTail = 0.01;
+// kSpikeFactor times the local step, the median of the kScaleWindow - 1 steps between the
+// samples around it (or the column's resolution, value_quantum, when larger). Local, so that a
+// glitch of 2 rad in a motion that moves 0.04 rad a sample is one, and a fast motion amid long
+// rests is not (a whole-log scale missed the first and flagged the second); a median, so that
+// the glitch's own two to four steps do not raise it. For noise alone the median step is 0.95
+// std: the threshold is 9.5 std, which a Gaussian sample never reaches; an encoder's flicker of
+// one count is a tenth of it. A step that persists (a wrap, a Coulomb reversal) is no glitch:
+// the median of five follows it. Up to two glitches in a row are found.
+constexpr Eigen::Index kSpikeWindow = 5;
+constexpr Eigen::Index kScaleWindow = 11;
+constexpr double kSpikeFactor = 10;
+constexpr double kResolutionQuantile = 0.1;
+constexpr Eigen::Index kGlitchesInARow = 2;
+// A torque column's glitches are said when their squares (about their neighbours' median) are
+// this share of the column's about its mean, or more. The real arm's logs 12 and 13 hold
+// one-sample spikes of the actuators' torque estimate, 2-13 % of their columns' squares, which
+// the shipped fit's 5 Hz filter makes harmless (despiking them moves the validation errors by
+// 0.1-0.2 points, either way: docs/identification.md); a logger's 1e6 N m is 100 %.
+constexpr double kTorqueGlitchShare = 0.2;
 }  // namespace
 
 std::vector<Eigen::Index> spikes(const Eigen::VectorXd& x, Eigen::VectorXd* medians) {
   const Eigen::Index N = x.size();
   std::vector<Eigen::Index> out;
-  if (N < kSpikeWindow) return out;
-  std::vector<double> sorted(x.data(), x.data() + N);
-  std::sort(sorted.begin(), sorted.end());
-  const auto rank = [&](double share) { return sorted[static_cast<std::size_t>(share * static_cast<double>(N - 1) + 0.5)]; };
-  const double spread = rank(1 - kSpikeTail) - rank(kSpikeTail);
-  if (!(spread > 0)) return out;  // a column at rest has no scale to judge a sample by
-  constexpr Eigen::Index half = kSpikeWindow / 2;
-  double window[kSpikeWindow];
+  if (N < kScaleWindow) return out;
+  std::vector<double> steps(static_cast<std::size_t>(N - 1)), positive;
+  for (Eigen::Index i = 1; i < N; ++i) {
+    steps[static_cast<std::size_t>(i - 1)] = std::abs(x[i] - x[i - 1]);
+    if (steps[static_cast<std::size_t>(i - 1)] > 0) positive.push_back(steps[static_cast<std::size_t>(i - 1)]);
+  }
+  // The column's resolution: a low quantile of its nonzero steps (an encoder's count, a printed
+  // digit), which a glitch's own steps do not move.
+  double resolution = 0;
+  if (!positive.empty()) {
+    const auto at = positive.begin() + static_cast<std::ptrdiff_t>(kResolutionQuantile * static_cast<double>(positive.size() - 1));
+    std::nth_element(positive.begin(), at, positive.end());
+    resolution = *at;
+  }
+  // Per sample: its distance r to the median of the 5 around it, and the threshold from the
+  // median of the 10 steps between the 11 around it (windows shifted inward at the ends).
+  std::vector<double> r(static_cast<std::size_t>(N)), threshold(static_cast<std::size_t>(N)), m(static_cast<std::size_t>(N));
+  double window[kScaleWindow];
   for (Eigen::Index i = 0; i < N; ++i) {
-    const Eigen::Index a = std::max<Eigen::Index>(0, i - half), b = std::min(N - 1, i + half);
-    const auto m = static_cast<std::size_t>(b - a + 1);
-    for (std::size_t k = 0; k < m; ++k) window[k] = x[a + static_cast<Eigen::Index>(k)];
-    std::nth_element(window, window + m / 2, window + m);
-    if (std::abs(x[i] - window[m / 2]) > kSpikeFactor * spread) {
-      out.push_back(i);
-      if (medians) (*medians)[i] = window[m / 2];
+    const Eigen::Index a = std::clamp<Eigen::Index>(i - kSpikeWindow / 2, 0, N - kSpikeWindow);
+    for (Eigen::Index k = 0; k < kSpikeWindow; ++k) window[k] = x[a + k];
+    std::nth_element(window, window + kSpikeWindow / 2, window + kSpikeWindow);
+    const auto u = static_cast<std::size_t>(i);
+    m[u] = window[kSpikeWindow / 2];
+    r[u] = x[i] - m[u];
+    const Eigen::Index d = std::clamp<Eigen::Index>(i - kScaleWindow / 2, 0, (N - 1) - (kScaleWindow - 1));
+    for (Eigen::Index k = 0; k + 1 < kScaleWindow; ++k) window[k] = steps[static_cast<std::size_t>(d + k)];
+    std::nth_element(window, window + kScaleWindow / 2, window + kScaleWindow - 1);
+    threshold[u] = kSpikeFactor * std::max(window[kScaleWindow / 2], resolution);
+  }
+  const auto off = [&](Eigen::Index i) { return std::abs(r[static_cast<std::size_t>(i)]) > threshold[static_cast<std::size_t>(i)]; };
+  const auto sign = [&](Eigen::Index i) { return r[static_cast<std::size_t>(i)] > 0; };
+  for (Eigen::Index i = 0; i < N; ++i) {
+    if (!off(i)) continue;
+    Eigen::Index end = i + 1;  // the run [i, end): one sample, or two off to the same side
+    if (end < N && off(end) && sign(end) == sign(i)) ++end;
+    if (end < N && off(end) && sign(end) == sign(i)) {  // three or more: a plateau, not a glitch
+      while (end < N && off(end) && sign(end) == sign(i)) ++end;
+      i = end - 1;
+      continue;
     }
+    // A glitch leaves the signal where it was: the samples either side of the run (two on one
+    // side at an end) agree to half the smallest distance, and each of the run is off both the
+    // same way. Chatter (+4, -4 N m in turn, a real controller's) is not one.
+    const Eigen::Index before = i - 1, after = end;
+    const Eigen::Index p = before >= 0 ? before : after + 1, q = after < N ? after : before - 1;
+    bool glitch = p >= 0 && p < N && q >= 0 && q < N;
+    double smallest = std::numeric_limits<double>::infinity();
+    for (Eigen::Index k = i; k < end && glitch; ++k) {
+      smallest = std::min(smallest, std::abs(r[static_cast<std::size_t>(k)]));
+      for (Eigen::Index side : {p, q}) {
+        const double away = x[k] - x[side];
+        glitch = glitch && (away > 0) == sign(k) && std::abs(away) > threshold[static_cast<std::size_t>(k)];
+      }
+    }
+    if (glitch && std::abs(x[p] - x[q]) <= 0.5 * smallest)
+      for (Eigen::Index k = i; k < end; ++k) {
+        out.push_back(k);
+        if (medians) (*medians)[k] = m[static_cast<std::size_t>(k)];
+      }
+    i = end - 1;
   }
   return out;
 }
@@ -377,43 +433,51 @@ std::string spike_text(const std::string& column, std::size_t count, std::size_t
 
 void check_units(const std::string& file, const std::vector<std::string>& q_columns,
                  const std::vector<std::string>& tau_columns, const Eigen::MatrixXd& q, const Eigen::MatrixXd& tau,
-                 const std::vector<std::size_t>& lines, LogDiagnostics& d) {
+                 const std::vector<std::size_t>& lines, LogDiagnostics& d, const std::vector<std::string>& qdot_columns,
+                 const Eigen::MatrixXd& qdot) {
   const Eigen::Index N = q.rows();
   if (N < 2) return;
   // Glitches first: a q glitch of 100 rad is not a joint in degrees.
-  const auto glitches = [&](const Eigen::VectorXd& x, const std::string& column, const char* unit) {
+  const auto glitches = [&](const Eigen::VectorXd& x, const std::string& name, const char* unit, bool differentiated) {
     Eigen::VectorXd medians = Eigen::VectorXd::Zero(x.size());
     const auto found = spikes(x, &medians);
-    if (!found.empty())
-      d.findings.push_back(spike_text(column, found.size(), lines[static_cast<std::size_t>(found.front())], x[found.front()],
-                                      medians[found.front()], unit) +
-                           ": a logging glitch? A least-squares fit squares it, and it can outweigh the whole log; "
-                           "preprocess.despike replaces such samples by their neighbours' median");
+    if (found.empty()) return found;
+    // Their weight in a least-squares fit: their distance to their neighbours' median, squared,
+    // against the column's squares about its mean.
+    double off = 0;
+    for (Eigen::Index i : found) off += (x[i] - medians[i]) * (x[i] - medians[i]);
+    const double total = (x.array() - x.mean()).square().sum(), share = total > 0 ? off / total : 1.0;
+    // A torque enters the fit as it is (filtered, mostly): glitches that weigh less than this
+    // there are left unsaid. q and qdot are differentiated: every glitch counts.
+    if (!differentiated && share < kTorqueGlitchShare) return found;
+    d.findings.push_back(spike_text(file + ": column \"" + name + "\"", found.size(),
+                                    lines[static_cast<std::size_t>(found.front())], x[found.front()],
+                                    medians[found.front()], unit) +
+                         ", " + num(100 * share) +
+                         " % of the column's squares about its mean: a logging glitch? A least-squares fit squares it (and "
+                         "differentiates q and qdot); preprocess.despike replaces such samples by their neighbours' median");
     return found;
   };
-  for (Eigen::Index j = 0; j < tau.cols(); ++j)
-    glitches(tau.col(j), file + ": column \"" + tau_columns[static_cast<std::size_t>(j)] + "\"", "N m");
+  for (Eigen::Index j = 0; j < tau.cols(); ++j) glitches(tau.col(j), tau_columns[static_cast<std::size_t>(j)], "N m", false);
+  for (Eigen::Index j = 0; j < qdot.cols(); ++j) glitches(qdot.col(j), qdot_columns[static_cast<std::size_t>(j)], "rad/s", true);
+  std::vector<char> glitch(static_cast<std::size_t>(N));
   for (Eigen::Index j = 0; j < q.cols(); ++j) {
     const std::string column = file + ": column \"" + q_columns[static_cast<std::size_t>(j)] + "\"";
-    const auto found = glitches(q.col(j), column, "rad");
+    std::fill(glitch.begin(), glitch.end(), 0);
+    for (Eigen::Index i : glitches(q.col(j), q_columns[static_cast<std::size_t>(j)], "rad", true)) glitch[static_cast<std::size_t>(i)] = 1;
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (Eigen::Index i = 0, k = 0; i < N; ++i) {
-      if (k < static_cast<Eigen::Index>(found.size()) && found[static_cast<std::size_t>(k)] == i) {
-        ++k;
-        continue;
-      }
-      lo = std::min(lo, q(i, j)), hi = std::max(hi, q(i, j));
-    }
+    for (Eigen::Index i = 0; i < N; ++i)
+      if (!glitch[static_cast<std::size_t>(i)]) lo = std::min(lo, q(i, j)), hi = std::max(hi, q(i, j));
     if (hi - lo > kMaxJointSpan) {  // first: degrees wrapped to +-180 jump by 360, not by 2 pi
       d.findings.push_back(column + ": q spans " + num(lo) + " to " + num(hi) + " (" + num(hi - lo) +
                            ", in rad or m after q_scale): degrees or encoder counts? q_scale converts them (pi/180, or "
                            "2 pi / counts per turn); a joint that turns continuously may span this");
       continue;
     }
-    if (!found.empty()) continue;  // a glitch's two steps are no wraps
     std::vector<double> steps;
     std::size_t jumps = 0, first = 0;
     for (Eigen::Index i = 1; i < N; ++i) {
+      if (glitch[static_cast<std::size_t>(i)] || glitch[static_cast<std::size_t>(i - 1)]) continue;  // a glitch's steps
       const double step = q(i, j) - q(i - 1, j);
       steps.push_back(std::abs(step));
       // A wrap jumps by 2 pi, give or take a sample's motion; a fast joint at a low rate jumps by
@@ -429,11 +493,24 @@ void check_units(const std::string& file, const std::vector<std::string>& q_colu
                            ") while the median step is " + num(median_step) +
                            ": an angle wrapped to +-pi? unwrap it (add 2 pi at each jump) before identifying");
   }
-  for (Eigen::Index j = 0; j < tau.cols(); ++j)
-    if (tau.col(j).maxCoeff() == tau.col(j).minCoeff())
-      d.findings.push_back(file + ": column \"" + tau_columns[static_cast<std::size_t>(j)] + "\": the torque is " +
-                           num(tau(0, j)) + " N m in every row: nothing was logged there? the fit cannot explain joint " +
-                           std::to_string(j + 1) + "'s dynamics with it");
+  // A torque that never changes, or but for one or two rows (a glitch in an empty column: it
+  // sets its own scale, so spikes() cannot see it).
+  for (Eigen::Index j = 0; j < tau.cols(); ++j) {
+    std::vector<double> sorted(tau.col(j).data(), tau.col(j).data() + N);
+    std::sort(sorted.begin(), sorted.end());
+    const double mode = sorted[static_cast<std::size_t>(N / 2)];  // the value of all but two rows, if one is
+    Eigen::Index others = 0, first = -1;
+    for (Eigen::Index i = 0; i < N; ++i)
+      if (tau(i, j) != mode && others++ == 0) first = i;
+    if (others > kGlitchesInARow) continue;
+    std::string but;
+    if (others > 0)
+      but = " but " + std::to_string(others) + " (the first at line " + std::to_string(lines[static_cast<std::size_t>(first)]) +
+            ": " + num(tau(first, j)) + ")";
+    d.findings.push_back(file + ": column \"" + tau_columns[static_cast<std::size_t>(j)] + "\": the torque is " + num(mode) +
+                         " N m in every row" + but + ": nothing was logged there? the fit cannot explain joint " +
+                         std::to_string(j + 1) + "'s dynamics with it");
+  }
 }
 
 LogDiagnostics diagnose_log(const std::string& file, const std::vector<std::string>& q_columns,

@@ -30,18 +30,21 @@ LogDiagnostics diagnose_log(const std::string& file, const std::vector<std::stri
                             const std::string& t_column = "t", const std::vector<std::size_t>* lines = nullptr);
 
 // Findings on a log's values once in SI units (after sign, q_scale, offset, tau_scale): glitches
-// (spikes() in any q or tau column, with the first's line), a joint
-// spanning more than kMaxJointSpan (degrees or counts taken as rad), jumps of about 2 pi between
-// samples (angles wrapped to +-pi), a torque column that never changes (nothing logged there).
+// (spikes() in any q, tau or logged qdot column, with the first's line), a joint spanning more
+// than kMaxJointSpan (degrees or counts taken as rad; glitches left out), jumps of about 2 pi
+// between samples (angles wrapped to +-pi; the steps to and from a glitch left out), a torque
+// column that never changes (nothing logged there). qdot: N x n, or empty when not logged.
 // lines: the file line of each row, for the messages. Appended to d.findings.
 void check_units(const std::string& file, const std::vector<std::string>& q_columns,
                  const std::vector<std::string>& tau_columns, const Eigen::MatrixXd& q, const Eigen::MatrixXd& tau,
-                 const std::vector<std::size_t>& lines, LogDiagnostics& d);
+                 const std::vector<std::size_t>& lines, LogDiagnostics& d,
+                 const std::vector<std::string>& qdot_columns = {}, const Eigen::MatrixXd& qdot = Eigen::MatrixXd());
 
 // The samples of x far off their neighbours (logging glitches): farther from the median of the
-// 5 samples around them (fewer at the ends) than 3 x the spread between x's 1 % and 99 %
-// quantiles; none when that spread is 0 or x has fewer than 5 samples. medians (sized as x), when
-// given, receives the neighbours' median at each one found.
+// 5 samples around them than 10 x the local step, the median of the 10 steps between the 11
+// samples around them (windows shifted inward at the ends), or than 10 x x's resolution
+// (value_quantum) when larger; none when x has fewer than 11 samples. Up to two in a row are
+// found. medians (sized as x), when given, receives the neighbours' median at each one found.
 std::vector<Eigen::Index> spikes(const Eigen::VectorXd& x, Eigen::VectorXd* medians = nullptr);
 
 // Replaces those samples by their neighbours' median (preprocess.despike); returns how many, and

@@ -118,6 +118,13 @@ std::vector<Eigen::Index> log_rows(const CsvTable& table, const LogSpec& spec, c
                  "): two samples at one time stamp (a clock coarser than the sampling?); the fit needs each sample's time");
       }
       if (t[i] < t[prev]) {
+        // One row out of place (written late): the next is past the one before it again.
+        if (i + 1 < table.rows() && t[i + 1] > t[prev] && (!windowed || table.lines[i + 1] <= spec.last_line))
+          fail(spec.file + ":" + std::to_string(line) + at_t,
+               "time " + format_number(t[i]) + " is out of order: line " + std::to_string(prev_line) + " has " +
+                   format_number(t[prev]) + " and line " + std::to_string(table.lines[i + 1]) + " " +
+                   format_number(t[i + 1]) + " (a row written late?); delete this line, or fit the rows around it as two "
+                   "logs with \"lines\"");
         const std::size_t from = windowed ? spec.first_line : table.lines.front(),
                           to = windowed ? std::min(spec.last_line, table.lines.back()) : table.lines.back();
         fail(spec.file + ":" + std::to_string(line) + at_t,
@@ -142,7 +149,7 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
   // NaN where a sensor was off) are none of the fit's business.
   std::vector<std::string> mapped{spec.t};
   for (const auto* names : {&spec.q, &spec.tau, &spec.qdot, &spec.qddot}) mapped.insert(mapped.end(), names->begin(), names->end());
-  const CsvTable table = read_csv(spec.file, &mapped, LastLine::drop_cut);
+  const CsvTable table = read_csv(spec.file, &mapped, LastLine::drop_cut, {spec.first_line, spec.last_line});
   const std::string cols = spec.json_path + ".columns";
   RawLog log;
   log.file = spec.file;
@@ -202,7 +209,7 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
     replace(tau, spec.tau, "N m");
     if (has_qd) replace(qd, spec.qdot, "rad/s");
   }
-  check_units(spec.file, spec.q, spec.tau, q, tau, lines, log.diagnostics);
+  check_units(spec.file, spec.q, spec.tau, q, tau, lines, log.diagnostics, spec.qdot, qd);
 
   const Eigen::Index rows = t.size();
   const bool needs_even = pre.filter.enabled || !has_qd || !has_qdd;

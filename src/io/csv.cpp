@@ -196,7 +196,7 @@ void parse_row(const CsvTable& table, const std::string& line, std::size_t line_
 }  // namespace
 
 CsvTable parse_csv(const std::string& text_in, const std::string& source, const std::vector<std::string>* only,
-                   LastLine last_line) {
+                   LastLine last_line, LineRange lines) {
   CsvTable table;
   table.source = source;
   // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first name.
@@ -232,6 +232,7 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source, const 
   std::vector<double> values(table.header.size());
   while (in.next(line)) {
     ++line_number;
+    if (lines.first > 0 && (line_number < lines.first || line_number > lines.second)) continue;
     if (trim(line).empty() || is_comment(line)) continue;
     // The file's end with no line break after it: the line a logger was writing when it stopped.
     const bool cut = in.unterminated();
@@ -249,11 +250,13 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source, const 
       if (table.read[j]) table.columns[j].push_back(values[j]);
     table.lines.push_back(line_number);
   }
-  if (table.rows() == 0) fail(source, "no data rows after the header");
+  if (table.rows() == 0)
+    fail(source, lines.first > 0 ? "no data rows within lines [" + std::to_string(lines.first) + ", " + std::to_string(lines.second) + "]"
+                                 : std::string("no data rows after the header"));
   return table;
 }
 
-CsvTable read_csv(const std::string& path, const std::vector<std::string>* only, LastLine last_line) {
+CsvTable read_csv(const std::string& path, const std::vector<std::string>* only, LastLine last_line, LineRange lines) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) fail(path, "is a directory, not a CSV file");
   std::ifstream in(path, std::ios::binary);
@@ -271,7 +274,7 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>* only,
     buffer << in.rdbuf();
     text = buffer.str();
   }
-  return parse_csv(text, path, only, last_line);
+  return parse_csv(text, path, only, last_line, lines);
 }
 
 void require_strictly_increasing(const CsvTable& table, const std::string& name) {

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mrac {
@@ -39,9 +40,14 @@ struct CsvTable {
 // note in `warnings` (a log); refuse, the default, refuses it as any other line, saying that the
 // file looks cut short (a trajectory or a reference, which must be whole).
 enum class LastLine { refuse, drop_cut };
-CsvTable read_csv(const std::string& path, const std::vector<std::string>* only = nullptr, LastLine last_line = LastLine::refuse);
+// lines, when not {0, 0}: the file's lines [first, last] (1-based) whose data rows are read; the
+// others are skipped unread (a second header, a run before a restart). The header is the file's
+// first line that is neither blank nor a comment, wherever the range starts.
+using LineRange = std::pair<std::size_t, std::size_t>;
+CsvTable read_csv(const std::string& path, const std::vector<std::string>* only = nullptr, LastLine last_line = LastLine::refuse,
+                  LineRange lines = {0, 0});
 CsvTable parse_csv(const std::string& text, const std::string& source, const std::vector<std::string>* only = nullptr,
-                   LastLine last_line = LastLine::refuse);
+                   LastLine last_line = LastLine::refuse, LineRange lines = {0, 0});
 
 // Refuses a column that is not strictly increasing, naming the first offending line.
 void require_strictly_increasing(const CsvTable& table, const std::string& column);

@@ -216,6 +216,14 @@ TEST_F(RealLoggerFaults, TwoRunsInOneFileAreFittedWithTheirLines) {
                          ("\"lines\": [2, " + last + "] and [" + second + ", " + end + "]").c_str()});
   EXPECT_TRUE(matrices_near(fit(two, R"(, "lines": [2, )" + last + "]").estimate.phi, expected, 0.0));
   EXPECT_TRUE(matrices_near(fit(two, R"(, "lines": [)" + second + ", " + end + "]").estimate.phi, expected, 0.0));
+  // A logger restarted in append mode writes its header again: the lines outside the range are
+  // not read, so each run fits from its lines.
+  const std::string appended = clean + clean;  // the second header on line rows + 2
+  const std::string second_end = std::to_string(2 * rows + 2);
+  expect_log_error(appended, {("arm.csv:" + second + ":1:").c_str(), "\"time\" is not a number"});
+  EXPECT_TRUE(matrices_near(fit(appended, R"(, "lines": [2, )" + last + "]").estimate.phi, expected, 0.0));
+  EXPECT_TRUE(matrices_near(fit(appended, R"(, "lines": [)" + std::to_string(rows + 3) + ", " + second_end + "]").estimate.phi,
+                            expected, 0.0));
   // Lines past the file's end select up to it; a range with too few rows, or reversed, is refused.
   EXPECT_TRUE(matrices_near(fit(two, R"(, "lines": [)" + second + ", 999999]").estimate.phi, expected, 0.0));
   expect_log_error(two, {"too few samples: 2 data rows within identify.log.lines [5, 6]"},
@@ -268,7 +276,20 @@ TEST_F(RealLoggerFaults, TorquesInAnotherUnitAreSaid) {
   o.duration = 4;
   o.derivatives = false;
   write_synthetic_log(dir + "/negative.csv", negative, o);
-  EXPECT_TRUE(said(fit(read_text(dir + "/negative.csv")), "arm.csv: the logged torques are against what the design's robot"));
+  const auto negative_fit = fit(read_text(dir + "/negative.csv"));
+  // (The factors are 1.001 for the differentiation's error, as above.)
+  EXPECT_TRUE(said(negative_fit, "arm.csv: the logged torques of joint 1 (correlation -1, factor -1.001), joint 2 "
+                                 "(correlation -1, factor -1.001) run against"));
+  // One joint's torque in another unit, or of the other sign, is named: tau_scale -1 undoes the
+  // flip, which pools to a factor within 10.
+  const auto one_milli = fit(clean, R"(, "tau_scale": [1, 1000])");
+  EXPECT_TRUE(said(one_milli, "times what the design's robot predicts for this motion (least squares; log.tau_scale"));
+  EXPECT_TRUE(said(one_milli, "; joint 2 (correlation 1, factor 1001)"));
+  EXPECT_FALSE(said(one_milli, "joint 1 (correlation"));
+  const auto flipped = fit(clean, R"(, "tau_scale": [-1, 1])");
+  EXPECT_TRUE(said(flipped, "arm.csv: the logged torques of joint 1 (correlation -1, factor -1.001) run against"));
+  EXPECT_FALSE(said(flipped, "joint 2 (correlation"));
+  EXPECT_FALSE(said(flipped, "times what"));
 }
 
 TEST_F(IdentifyInput, MismatchedColumnCountNamesLine) {

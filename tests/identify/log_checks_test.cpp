@@ -397,49 +397,68 @@ TEST(LogChecks, DropStaleOptionIsRead) {
   }
 }
 
-// A log's values in SI units: degrees taken as rad, angles wrapped to +-pi and a torque column
-// that never changes are said; the same log in rad, unwrapped, with a torque, is not.
 // Glitches: one sample, or two in a row, far off their neighbours are found, in a smooth motion
-// and in noise; nothing is found in noise alone (1e5 Gaussian samples, the threshold 14 of their
-// std), in a quantized motion, at a step (a wrap or a fast joint's jump persists: its
-// neighbours' median follows it) or in a column at rest; despike puts back the neighbours'
-// median.
+// (a glitch of 2 rad where the motion moves up to 0.02 rad a sample), in noise, in a column
+// and at the first two samples; nothing is found in noise alone (1e5
+// Gaussian samples: the threshold is 9.5 of their std), in an encoder's motion (a flicker of one
+// count is a tenth of the threshold), at a step of 2 pi (the median of five follows it), in a
+// fast motion amid long rests (the scale is local), or in chatter (+a, -a in turn: the samples
+// either side do not agree); despike puts back the neighbours' median.
 TEST(LogChecks, GlitchesAreFoundAndNothingElse) {
+  using identify::spikes;
+  using V = std::vector<Eigen::Index>;
   const Log log = make_log({.rows = 3000, .dt = 0.002, .q_noise = 1e-4});
-  Eigen::VectorXd q = log.q.col(0);
-  EXPECT_TRUE(identify::spikes(q).empty());
-  Eigen::VectorXd quantized = (q / 1e-3).array().round() * 1e-3;
-  EXPECT_TRUE(identify::spikes(quantized).empty());
+  const Eigen::VectorXd q = log.q.col(0);
+  EXPECT_TRUE(spikes(q).empty());
+  const Eigen::VectorXd counts = (q / 3.8e-4).array().round() * 3.8e-4;
+  EXPECT_TRUE(spikes(counts).empty());
   std::mt19937 rng(7);
   std::normal_distribution<double> gauss(0, 1);
   Eigen::VectorXd noise(100000);
   for (auto& x : noise) x = gauss(rng);
-  EXPECT_TRUE(identify::spikes(noise).empty());
+  EXPECT_TRUE(spikes(noise).empty());
   Eigen::VectorXd step = q;
   step.tail(1500).array() += 2 * pi;
-  EXPECT_TRUE(identify::spikes(step).empty());
-  EXPECT_TRUE(identify::spikes(Eigen::VectorXd::Constant(100, 0.3)).empty());
+  EXPECT_TRUE(spikes(step).empty());
+  EXPECT_TRUE(spikes(Eigen::VectorXd::Constant(100, 0.3)).empty());
+  // 4000 samples at rest with a count's flicker, a fast swing of 30 samples, 4000 at rest.
+  Eigen::VectorXd rest(8030);
+  for (Eigen::Index i = 0; i < rest.size(); ++i)
+    rest[i] = 3.8e-4 * static_cast<double>(i % 7 == 0) +
+              (i >= 4000 && i < 4030 ? 2 * std::sin(pi * static_cast<double>(i - 4000) / 30) : 0.0);
+  EXPECT_TRUE(spikes(rest).empty());
+  Eigen::VectorXd chatter = q;
+  chatter[1000] += 1, chatter[1001] -= 1;
+  EXPECT_TRUE(spikes(chatter).empty());
 
   Eigen::VectorXd glitched = q;
-  glitched[1000] = 100;
+  glitched[1000] += 2;
   glitched[2000] = glitched[2001] = -50;
-  glitched[0] = 40;  // at the end: a window of 3
-  EXPECT_EQ(identify::spikes(glitched), (std::vector<Eigen::Index>{0, 1000, 2000, 2001}));
+  glitched[0] = glitched[1] = 40;  // at the start: two of the first five
+  EXPECT_EQ(spikes(glitched), (V{0, 1, 1000, 2000, 2001}));
+  // A column otherwise constant gives no scale but the glitch's own: an encoder's flicker at rest
+  // looks the same. (check_units says such a torque column: UnitsThatCannotBeSIAreSaid.)
+  Eigen::VectorXd held = Eigen::VectorXd::Constant(500, 0.1);
+  held[250] = 1.1;
+  EXPECT_TRUE(spikes(held).empty());
   noise[500] += 30;
-  EXPECT_EQ(identify::spikes(noise), (std::vector<Eigen::Index>{500}));
+  EXPECT_EQ(spikes(noise), V{500});
 
   Eigen::Index first = -1;
   double value = 0, by = 0;
-  EXPECT_EQ(identify::despike(glitched, first, value, by), 4u);
+  EXPECT_EQ(identify::despike(glitched, first, value, by), 5u);
   EXPECT_EQ(first, 0);
   EXPECT_EQ(value, 40);
-  EXPECT_EQ(by, glitched[0]);
   // Each replaced by the median of its window as logged: within the motion's change over two
   // steps (plus the noise) of the true value.
-  for (Eigen::Index i : {0, 1000, 2000, 2001}) EXPECT_NEAR(glitched[i], q[i], 0.05) << i;
-  EXPECT_TRUE(identify::spikes(glitched).empty());
+  for (Eigen::Index i : {0, 1, 1000, 2000, 2001}) EXPECT_NEAR(glitched[i], q[i], 0.05) << i;
+  EXPECT_NEAR(by, q[0], 0.05);
+  EXPECT_TRUE(spikes(glitched).empty());
 }
 
+// A log's values in SI units: degrees taken as rad, angles wrapped to +-pi and a torque column
+// that never changes are said; the same log in rad, unwrapped, with a torque, is not.
+// Glitches are said before units, with their line; one in a logged velocity too.
 TEST(LogChecks, UnitsThatCannotBeSIAreSaid) {
   const Log log = make_log({.rows = 3000, .dt = 0.002, .q_noise = 1e-4});
   const Eigen::Index N = log.q.rows();
@@ -466,6 +485,19 @@ TEST(LogChecks, UnitsThatCannotBeSIAreSaid) {
   EXPECT_TRUE(has(glitches, "preprocess.despike")) << all(glitches);
   EXPECT_FALSE(has(glitches, "q spans")) << all(glitches);
   EXPECT_EQ(glitches.findings.size(), 2u) << all(glitches);
+  Eigen::MatrixXd qdot = log.qdot;
+  qdot(700, 1) += 50;
+  LogDiagnostics velocity;
+  check_units("arm.csv", names("pos", 2), names("tau", 2), log.q, tau, lines, velocity, names("vel", 2), qdot);
+  EXPECT_TRUE(has(velocity, "arm.csv: column \"vel2\": 1 sample far off its neighbours (at line 702:")) << all(velocity);
+  EXPECT_EQ(velocity.findings.size(), 1u) << all(velocity);
+  // A wrap elsewhere in a column with a glitch is still said.
+  Eigen::MatrixXd both = log.q;
+  for (Eigen::Index i = 0; i < N; ++i) both(i, 0) = std::remainder(6 * pi * static_cast<double>(i) / static_cast<double>(N), 2 * pi);
+  both(100, 0) += 2;
+  const LogDiagnostics glitch_and_wraps = check(both, tau);
+  EXPECT_TRUE(has(glitch_and_wraps, "column \"pos1\": 1 sample far off")) << all(glitch_and_wraps);
+  EXPECT_TRUE(has(glitch_and_wraps, "column \"pos1\": 3 jumps of about 2 pi")) << all(glitch_and_wraps);
 
   const LogDiagnostics degrees = check(log.q * (180 / pi), tau);
   EXPECT_TRUE(has(degrees, "arm.csv: column \"pos1\": q spans")) << all(degrees);
@@ -491,6 +523,11 @@ TEST(LogChecks, UnitsThatCannotBeSIAreSaid) {
 
   Eigen::MatrixXd dead = tau;
   dead.col(1).setZero();
+  Eigen::MatrixXd dead_glitch = dead;
+  dead_glitch(300, 1) = 1e6;
+  const LogDiagnostics empty_but_one = check(log.q, dead_glitch);
+  EXPECT_TRUE(has(empty_but_one, "column \"tau2\": the torque is 0 N m in every row but 1 (the first at line 302: 1e+06)"))
+      << all(empty_but_one);
   const LogDiagnostics no_torque = check(log.q, dead);
   ASSERT_EQ(no_torque.findings.size(), 1u) << all(no_torque);
   EXPECT_TRUE(has(no_torque, "arm.csv: column \"tau2\": the torque is 0 N m in every row")) << all(no_torque);
