@@ -90,15 +90,42 @@ void drop_stale_rows(const std::string& file, Eigen::VectorXd& t, Eigen::MatrixX
 // says what to do: two runs in one file are fitted as two logs, each with its lines.
 std::vector<Eigen::Index> log_rows(const CsvTable& table, const LogSpec& spec, const std::vector<std::string>& mapped,
                                    std::vector<std::string>& notes) {
-  std::vector<const std::vector<double>*> cols;
-  for (const auto& name : mapped)
-    if (table.has(name)) cols.push_back(&table.column(name));
+  std::vector<const std::vector<double>*> cols;  // mapped's, in its order (every one is in the file: checked)
+  for (const auto& name : mapped) cols.push_back(&table.column(name));
   const auto& t = table.column(spec.t);
   const std::string at_t = ":" + std::to_string(table.index(spec.t) + 1);
   const bool windowed = spec.first_line > 0;
+  // Cells a logger left empty (or NaN) before its sensors started, or after they stopped: the
+  // rows before the first whole one and after the last are dropped; inside, such a row is a
+  // dropout the fit cannot bridge, refused.
+  const auto missing = [&](std::size_t i) {
+    for (std::size_t c = 0; c < cols.size(); ++c)
+      if (std::isnan((*cols[c])[i])) return static_cast<int>(c);
+    return -1;
+  };
+  std::size_t begin = 0, end = table.rows();
+  while (begin < end && missing(begin) >= 0) ++begin;
+  while (end > begin && missing(end - 1) >= 0) --end;
+  if (begin == end) fail(spec.file, "no row has a value in every mapped column (empty or NaN cells everywhere)");
+  if (begin > 0 || end < table.rows())
+    notes.push_back(spec.file + ":" + std::to_string(table.lines[0]) + ": " + std::to_string(begin) + " row" +
+                    (begin == 1 ? "" : "s") + " at the start and " + std::to_string(table.rows() - end) +
+                    " at the end with empty or NaN cells in a mapped column (sensors not yet, or no longer, "
+                    "logging): dropped; the log runs from line " + std::to_string(table.lines[begin]) + " to line " +
+                    std::to_string(table.lines[end - 1]));
+  for (std::size_t i = begin; i < end; ++i)
+    if (const int c = missing(i); c >= 0) {
+      std::size_t count = 0;
+      for (std::size_t k = i; k < end; ++k) count += missing(k) >= 0;
+      fail(spec.file + ":" + std::to_string(table.lines[i]) + ":" + std::to_string(table.index(mapped[static_cast<std::size_t>(c)]) + 1),
+           "column \"" + mapped[static_cast<std::size_t>(c)] + "\" is empty or NaN inside the log (" + std::to_string(count) +
+               " row" + (count == 1 ? "" : "s") + " from here to line " + std::to_string(table.lines[end - 1]) +
+               (count == 1 ? " has" : " have") + " such a cell): a sensor dropout the fit cannot bridge; fit the parts around it as logs of their own, "
+               "each with its \"lines\", or fill the cells");
+    }
   std::vector<Eigen::Index> rows;
   std::size_t repeats = 0, first_repeat = 0;
-  for (std::size_t i = 0; i < table.rows(); ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     const std::size_t line = table.lines[i];
     if (windowed && (line < spec.first_line || line > spec.last_line)) continue;
     if (!rows.empty()) {
@@ -119,7 +146,7 @@ std::vector<Eigen::Index> log_rows(const CsvTable& table, const LogSpec& spec, c
       }
       if (t[i] < t[prev]) {
         // One row out of place (written late): the next is past the one before it again.
-        if (i + 1 < table.rows() && t[i + 1] > t[prev] && (!windowed || table.lines[i + 1] <= spec.last_line))
+        if (i + 1 < end && t[i + 1] > t[prev] && (!windowed || table.lines[i + 1] <= spec.last_line))
           fail(spec.file + ":" + std::to_string(line) + at_t,
                "time " + format_number(t[i]) + " is out of order: line " + std::to_string(prev_line) + " has " +
                    format_number(t[prev]) + " and line " + std::to_string(table.lines[i + 1]) + " " +
@@ -142,6 +169,45 @@ std::vector<Eigen::Index> log_rows(const CsvTable& table, const LogSpec& spec, c
                     "sample written twice), from this line on: dropped");
   return rows;
 }
+
+// A logger's units row, said with what it holds; where a unit is not SI and the log's scale for
+// it is still 1, the scale that converts it (the units are read, never applied: the scales are
+// the design's).
+std::string units_note(const CsvTable& table, const LogSpec& spec) {
+  const auto unit_of = [&](const std::string& column) { return table.units[table.index(column)]; };
+  const auto normal = [](std::string u) {
+    std::string out;
+    for (char c : u)
+      if (c != ' ' && c != '[' && c != ']' && c != '(' && c != ')' && c != '*' && c != '.') out += c;
+    for (const char* dot : {"\xC2\xB7", "\xE2\x8B\x85"})  // U+00B7 and U+22C5, the middle dots of "N·m"
+      for (std::size_t at; (at = out.find(dot)) != std::string::npos;) out.erase(at, std::string(dot).size());
+    return out;
+  };
+  std::string listed, hints;
+  for (const auto& name : table.header)
+    if (table.read[table.index(name)]) listed += (listed.empty() ? "" : ", ") + name + ": " + unit_of(name);
+  const auto hint = [&](const std::string& column, const std::string& key, double scale,
+                        std::initializer_list<std::pair<const char*, const char*>> known) {
+    if (scale != 1) return;  // converted already, by the design's own choice
+    const std::string u = normal(unit_of(column));
+    for (const auto& [unit, conversion] : known)
+      if (u == unit) {
+        hints += std::string(hints.empty() ? "" : "; ") + "\"" + column + "\" in " + unit_of(column) + ": " + key + " " + conversion;
+        return;
+      }
+  };
+  hint(spec.t, "log.t_scale", spec.t_scale, {{"ms", "0.001"}, {"us", "1e-6"}, {"\xC2\xB5s", "1e-6"}, {"ns", "1e-9"}});
+  for (std::size_t j = 0; j < spec.q.size(); ++j)
+    hint(spec.q[j], "log.q_scale", spec.q_scale[static_cast<Eigen::Index>(j)],
+         {{"deg", "0.017453292519943295 (pi/180)"}, {"degree", "0.017453292519943295 (pi/180)"},
+          {"degrees", "0.017453292519943295 (pi/180)"}, {"\xC2\xB0", "0.017453292519943295 (pi/180)"}});
+  for (std::size_t j = 0; j < spec.tau.size(); ++j)
+    hint(spec.tau[j], "log.tau_scale", spec.tau_scale[static_cast<Eigen::Index>(j)],
+         {{"mNm", "0.001"}, {"Nmm", "0.001"}, {"Ncm", "0.01"}, {"A", "the torque constant times the gear ratio [N m/A]"},
+          {"mA", "0.001 x the torque constant times the gear ratio [N m/A]"}});
+  return spec.file + ":" + std::to_string(table.units_line) + ": a units row (" + listed + "), not values: skipped" +
+         (hints.empty() ? "" : "; not SI: " + hints);
+}
 }  // namespace
 
 RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int min_samples) {
@@ -149,7 +215,9 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
   // NaN where a sensor was off) are none of the fit's business.
   std::vector<std::string> mapped{spec.t};
   for (const auto* names : {&spec.q, &spec.tau, &spec.qdot, &spec.qddot}) mapped.insert(mapped.end(), names->begin(), names->end());
-  const CsvTable table = read_csv(spec.file, &mapped, LastLine::drop_cut, {spec.first_line, spec.last_line});
+  const CsvTable table = read_csv(spec.file, &mapped,
+                                  {.last_line = LastLine::drop_cut, .lines = {spec.first_line, spec.last_line},
+                                   .missing_as_nan = true, .units_row = true});
   const std::string cols = spec.json_path + ".columns";
   RawLog log;
   log.file = spec.file;
@@ -162,6 +230,7 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
   const Eigen::MatrixXd qd_all = has_qd ? columns(table, spec.qdot, cols + ".qdot") : Eigen::MatrixXd();
   const Eigen::MatrixXd qdd_all = has_qdd ? columns(table, spec.qddot, cols + ".qddot") : Eigen::MatrixXd();
   std::vector<std::string> notes = table.warnings;
+  if (table.units_line > 0) notes.push_back(units_note(table, spec));
   const std::vector<Eigen::Index> rows_used = log_rows(table, spec, mapped, notes);
   if (rows_used.size() < 3)
     fail(spec.file, "too few samples: " + std::to_string(rows_used.size()) + " data rows" +

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -165,7 +166,15 @@ std::vector<std::string> split_checked(const std::string& line, const std::strin
 
 // Data line line_number's selected fields into values (the others left as they are), or an
 // InputError naming the line and the column.
-void parse_row(const CsvTable& table, const std::string& line, std::size_t line_number, std::vector<double>& values) {
+// A cell a logger leaves for a value it does not have yet.
+bool is_missing(const std::string& f) {
+  std::string lower;
+  for (char c : f) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return lower.empty() || lower == "nan" || lower == "-nan" || lower == "+nan" || lower == "na" || lower == "null";
+}
+
+void parse_row(const CsvTable& table, const std::string& line, std::size_t line_number, std::vector<double>& values,
+               bool missing_as_nan) {
   const std::string& source = table.source;
   auto fields = split_checked(line, where(source, line_number, 1));
   drop_trailing_empty(fields, table.header.size());
@@ -182,6 +191,10 @@ void parse_row(const CsvTable& table, const std::string& line, std::size_t line_
     if (!table.read[j]) continue;
     const std::string& f = fields[j];
     double& value = values[j];
+    if (missing_as_nan && is_missing(f)) {
+      value = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
     if (!parse_number(f, value))
       fail(where(source, line_number, j + 1), "column \"" + table.header[j] + "\": \"" + f.substr(0, 40) + "\" is not a number");
     if (!std::isfinite(value))
@@ -195,8 +208,29 @@ void parse_row(const CsvTable& table, const std::string& line, std::size_t line_
 
 }  // namespace
 
+namespace {
+
+// Every selected cell holds text that is not a number, nor empty, nor missing ("s", "rad").
+bool is_units_row(const CsvTable& table, const std::string& line) {
+  bool unterminated = false;
+  auto fields = split(line, unterminated);
+  drop_trailing_empty(fields, table.header.size());
+  if (unterminated || fields.size() != table.header.size()) return false;
+  bool any = false;
+  for (std::size_t j = 0; j < fields.size(); ++j) {
+    if (!table.read[j]) continue;
+    double value = 0;
+    if (fields[j].empty() || is_missing(fields[j]) || parse_number(fields[j], value)) return false;
+    any = true;
+  }
+  return any;
+}
+
+}  // namespace
+
 CsvTable parse_csv(const std::string& text_in, const std::string& source, const std::vector<std::string>* only,
-                   LastLine last_line, LineRange lines) {
+                   const CsvRules& rules) {
+  const LineRange lines = rules.lines;
   CsvTable table;
   table.source = source;
   // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first name.
@@ -236,11 +270,18 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source, const 
     if (trim(line).empty() || is_comment(line)) continue;
     // The file's end with no line break after it: the line a logger was writing when it stopped.
     const bool cut = in.unterminated();
+    if (rules.units_row && table.rows() == 0 && table.units_line == 0 && is_units_row(table, line)) {
+      bool open_quote = false;
+      table.units = split(line, open_quote);
+      table.units.resize(table.header.size());
+      table.units_line = line_number;
+      continue;
+    }
     try {
-      parse_row(table, line, line_number, values);
+      parse_row(table, line, line_number, values, rules.missing_as_nan);
     } catch (const InputError& e) {
       if (!cut) throw;
-      if (last_line == LastLine::refuse)
+      if (rules.last_line == LastLine::refuse)
         fail(e.where(), e.rule() + " (the file's last line, with no line break after it: was the file cut short?)");
       table.warnings.push_back(e.where() + ": the file's last line is cut short (" + e.rule() +
                                ", and no line break ends it): the logger stopped while writing it; it is dropped");
@@ -256,7 +297,7 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source, const 
   return table;
 }
 
-CsvTable read_csv(const std::string& path, const std::vector<std::string>* only, LastLine last_line, LineRange lines) {
+CsvTable read_csv(const std::string& path, const std::vector<std::string>* only, const CsvRules& rules) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) fail(path, "is a directory, not a CSV file");
   std::ifstream in(path, std::ios::binary);
@@ -274,7 +315,7 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>* only,
     buffer << in.rdbuf();
     text = buffer.str();
   }
-  return parse_csv(text, path, only, last_line, lines);
+  return parse_csv(text, path, only, rules);
 }
 
 void require_strictly_increasing(const CsvTable& table, const std::string& name) {

@@ -16,6 +16,8 @@ struct CsvTable {
   std::vector<char> read;                  // read[j]: column j was parsed (every one, unless selected)
   std::vector<std::size_t> lines;          // file line number of each data row (1-based)
   std::vector<std::string> warnings;       // what was read but not kept (LastLine::drop_cut), "file:line:col: ..."
+  std::vector<std::string> units;          // units[j]: column j's cell of the units row (CsvRules::units_row), else empty
+  std::size_t units_line = 0;              // its line, 0 when none
 
   std::size_t rows() const { return lines.size(); }
   bool has(const std::string& name) const;
@@ -35,19 +37,30 @@ struct CsvTable {
 // file lacks are left to column() to refuse); the others' fields may hold anything, text or
 // NaN, as a real log's status and time-stamp columns do, and cost no memory. Every row must
 // still have the header's number of fields.
-// The file's last line, when no line break ends it and it breaks a rule (too few fields, a field
-// that is not a number): a logger stopped while writing it. LastLine::drop_cut drops it with a
-// note in `warnings` (a log); refuse, the default, refuses it as any other line, saying that the
-// file looks cut short (a trajectory or a reference, which must be whole).
+// How a log is read, beyond the rules above (the defaults read a trajectory or a reference,
+// which must be whole, strictly):
+// - last_line: the file's last line, when no line break ends it and it breaks a rule (too few
+//   fields, a field that is not a number), is a line a logger stopped while writing.
+//   LastLine::drop_cut drops it with a note in `warnings`; refuse refuses it as any other line,
+//   saying that the file looks cut short.
+// - lines, when not {0, 0}: the file's lines [first, last] (1-based) whose data rows are read; the
+//   others are skipped unread (a second header, a run before a restart). The header is the
+//   file's first line that is neither blank nor a comment, wherever the range starts.
+// - missing_as_nan: an empty cell, or nan / NA / null (any case), of a selected column is read
+//   as a quiet NaN, for the caller to judge (a sensor not yet started); infinities stay refused.
+// - units_row: a first data row whose selected cells are none of them numbers, and not empty
+//   ("s", "rad", "N m": a logger's units line), is kept in `units` and not read as data.
 enum class LastLine { refuse, drop_cut };
-// lines, when not {0, 0}: the file's lines [first, last] (1-based) whose data rows are read; the
-// others are skipped unread (a second header, a run before a restart). The header is the file's
-// first line that is neither blank nor a comment, wherever the range starts.
 using LineRange = std::pair<std::size_t, std::size_t>;
-CsvTable read_csv(const std::string& path, const std::vector<std::string>* only = nullptr, LastLine last_line = LastLine::refuse,
-                  LineRange lines = {0, 0});
+struct CsvRules {
+  LastLine last_line = LastLine::refuse;
+  LineRange lines{0, 0};
+  bool missing_as_nan = false;
+  bool units_row = false;
+};
+CsvTable read_csv(const std::string& path, const std::vector<std::string>* only = nullptr, const CsvRules& rules = {});
 CsvTable parse_csv(const std::string& text, const std::string& source, const std::vector<std::string>* only = nullptr,
-                   LastLine last_line = LastLine::refuse, LineRange lines = {0, 0});
+                   const CsvRules& rules = {});
 
 // Refuses a column that is not strictly increasing, naming the first offending line.
 void require_strictly_increasing(const CsvTable& table, const std::string& column);

@@ -58,10 +58,13 @@ TEST_F(IdentifyInput, MissingColumnNamesFileHeaderAndMapping) {
                    {"arm.csv:1:", "missing column \"pos2\"", "identify.log.columns.q[1]", "pos3"});
 }
 
+// A NaN inside the log is refused, naming its line and column (at its end it is dropped:
+// RealLoggerFaults.UnitsRowsAndEmptyCellsAtTheEndsAreReadAsLoggersWriteThem); an infinity anywhere.
 TEST_F(IdentifyInput, NaNNamesLineAndColumn) {
   std::string text = good_log_text(50);
-  text += "0.5,nan,0,1,2\n";
-  expect_log_error(text, {"arm.csv:52:2:", "finite"});
+  text += "0.5,nan,0,1,2\n0.51,0,0,1,2\n";
+  expect_log_error(text, {"arm.csv:52:2:", "column \"pos1\" is empty or NaN inside the log"});
+  expect_log_error(good_log_text(50) + "0.5,inf,0,1,2\n", {"arm.csv:52:2:", "finite"});
 }
 
 TEST_F(IdentifyInput, TextInANumericFieldNamesLineAndColumn) {
@@ -230,6 +233,38 @@ TEST_F(RealLoggerFaults, TwoRunsInOneFileAreFittedWithTheirLines) {
                    R"("log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}, "lines": [5, 6]})");
   expect_log_error(two, {"identify.log.lines", "first <= last (got [6, 5])"},
                    R"("log": {"file": "arm.csv", "columns": {"t": "time", "q": ["pos1", "pos2"], "tau": ["tau1", "tau2"]}, "lines": [6, 5]})");
+}
+
+// A units row under the header is skipped and said, with the scales for units that are not SI;
+// rows with empty cells at the start and the end are dropped (the fit of the rows between, to
+// the bit); an empty cell inside is refused, naming its line and column.
+TEST_F(RealLoggerFaults, UnitsRowsAndEmptyCellsAtTheEndsAreReadAsLoggersWriteThem) {
+  const Eigen::VectorXd expected = fit(clean).estimate.phi;
+  std::string units = clean;
+  units.insert(starts[0], "s,deg,rad,N m,mNm\n");
+  const auto with_units = fit(units);
+  EXPECT_TRUE(matrices_near(with_units.estimate.phi, expected, 0.0));
+  EXPECT_TRUE(said(with_units, "arm.csv:2: a units row (time: s, pos1: deg, pos2: rad, tau1: N m, tau2: mNm), not values: skipped"));
+  EXPECT_TRUE(said(with_units, "\"pos1\" in deg: log.q_scale 0.017453292519943295 (pi/180); \"tau2\" in mNm: log.tau_scale 0.001"));
+  EXPECT_FALSE(said(fit(units, R"(, "q_scale": [1.5, 1], "tau_scale": [1, 2])"), "not SI"));
+
+  // Rows 2-4 lack tau1, the last two pos2: the log is lines 5 to rows - 1.
+  std::string ends = clean;
+  const auto blank = [&](std::size_t k, int field) {  // line k's field, 0-based, emptied
+    const std::string row = line(k);
+    std::size_t a = 0;
+    for (int f = 0; f < field; ++f) a = row.find(',', a) + 1;
+    const std::size_t b = row.find_first_of(",\n", a);
+    return row.substr(0, a) + row.substr(b);
+  };
+  std::string rebuilt = clean.substr(0, starts[0]);
+  for (std::size_t k = 2; k <= rows + 1; ++k) rebuilt += k <= 4 ? blank(k, 3) : k >= rows ? blank(k, 2) : line(k);
+  const auto trimmed = fit(rebuilt);
+  EXPECT_TRUE(matrices_near(trimmed.estimate.phi, fit(clean, R"(, "lines": [5, )" + std::to_string(rows - 1) + "]").estimate.phi, 0.0));
+  EXPECT_TRUE(said(trimmed, "arm.csv:2: 3 rows at the start and 2 at the end with empty or NaN cells in a mapped column"));
+  std::string inside = clean.substr(0, starts[0]);
+  for (std::size_t k = 2; k <= rows + 1; ++k) inside += k == 100 ? blank(k, 4) : line(k);
+  expect_log_error(inside, {"arm.csv:100:5:", "column \"tau2\" is empty or NaN inside the log (1 row from here to line"});
 }
 
 // A single torque sample of 1e6 N m outweighs the log: said, with its line; preprocess.despike

@@ -3,6 +3,7 @@
 // the faults it must name: an unclosed quote, a value no SI measurement reaches, a directory.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -108,11 +109,11 @@ TEST(CsvReader, ReadsOnlyTheSelectedColumns) {
 // malformed row either way; a whole last line without a line break is data.
 TEST(CsvReader, ALogsLastLineCutShortIsDroppedWithANote) {
   const std::string whole = "t,q1,tau1\n0,1,2\n0.01,1.5,2.5\n";
-  const CsvTable kept = parse_csv(whole + "0.02,1.75,3", "log.csv", nullptr, LastLine::drop_cut);
+  const CsvTable kept = parse_csv(whole + "0.02,1.75,3", "log.csv", nullptr, {.last_line = LastLine::drop_cut});
   EXPECT_EQ(kept.rows(), 3u);
   EXPECT_TRUE(kept.warnings.empty());
   for (const std::string cut : {"0.02,1.7", "0.02,1.75,3e", "0.02,\"1.7"}) {
-    const CsvTable t = parse_csv(whole + cut, "log.csv", nullptr, LastLine::drop_cut);
+    const CsvTable t = parse_csv(whole + cut, "log.csv", nullptr, {.last_line = LastLine::drop_cut});
     EXPECT_EQ(t.rows(), 2u) << cut;
     EXPECT_EQ(t.column("q1"), (std::vector<double>{1, 1.5})) << cut;
     ASSERT_EQ(t.warnings.size(), 1u) << cut;
@@ -127,13 +128,36 @@ TEST(CsvReader, ALogsLastLineCutShortIsDroppedWithANote) {
   }
   for (const std::string& bad : {whole + "0.02,1.7\n", std::string("t,q1,tau1\n0,1\n0.01,1.5,2.5")}) {
     try {
-      parse_csv(bad, "log.csv", nullptr, LastLine::drop_cut);
+      parse_csv(bad, "log.csv", nullptr, {.last_line = LastLine::drop_cut});
       ADD_FAILURE() << "a short row was accepted:\n" << bad;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("row has 2 fields"), std::string::npos) << e.what();
       EXPECT_EQ(std::string(e.what()).find("cut short"), std::string::npos) << e.what();
     }
   }
+}
+
+// A log's empty or NaN cells read as NaN (infinities stay refused), and its units row is kept
+// apart; strictly read, both are refused.
+TEST(CsvReader, ALogsMissingCellsAndUnitsRowAreKeptForTheCaller) {
+  const std::string text = "t,q1,tau1,note\ns,rad,N m,\n0,,NaN,x\n0.01,1.5,null,\n0.02,nan,NA,\n";
+  const CsvRules log{.missing_as_nan = true, .units_row = true};
+  const std::vector<std::string> mapped{"t", "q1", "tau1"};  // (an empty unit in a selected column: no units row)
+  const CsvTable t = parse_csv(text, "log.csv", &mapped, log);
+  EXPECT_EQ(t.units_line, 2u);
+  EXPECT_EQ(t.units, (std::vector<std::string>{"s", "rad", "N m", ""}));
+  EXPECT_EQ(t.rows(), 3u);
+  EXPECT_EQ(t.lines, (std::vector<std::size_t>{3, 4, 5}));
+  EXPECT_TRUE(std::isnan(t.column("q1")[0]) && t.column("q1")[1] == 1.5 && std::isnan(t.column("q1")[2]));
+  for (double x : t.column("tau1")) EXPECT_TRUE(std::isnan(x));
+  EXPECT_THROW(parse_csv(text, "log.csv", &mapped), InputError);
+  EXPECT_THROW(parse_csv(text, "log.csv", nullptr, log), InputError);
+  EXPECT_THROW(parse_csv("t,q1\n0,inf\n", "log.csv", nullptr, log), InputError);
+  // A row of numbers first is data: no units row then, and a later text row is refused.
+  EXPECT_THROW(parse_csv("t,q1\n0,1\ns,rad\n", "log.csv", nullptr, log), InputError);
+  // Only the selected columns decide: a units row whose selected cell is a number is data.
+  const std::vector<std::string> only{"t"};
+  EXPECT_EQ(parse_csv("t,q1\n0,rad\n1,2\n", "log.csv", &only, log).units_line, 0u);
 }
 
 TEST(CsvReader, ADirectoryIsNotACsvFile) {
