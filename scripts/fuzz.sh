@@ -46,8 +46,13 @@ rm -rf "$B/seeds" && mkdir -p "$B/seeds/fuzz_design" "$B/seeds/fuzz_csv" "$B/art
 find data tests/data/bad -name '*.json' -size -64k | while read -r f; do
   cp "$f" "$B/seeds/fuzz_design/$(echo "$f" | tr '/' '_')"
 done
-# Logs: the first 40 lines of each (the shipped ones are long; the structure is in the head).
-for f in data/examples/*.csv tests/data/bad/*.csv; do head -n 40 "$f" > "$B/seeds/fuzz_csv/$(basename "$f")"; done
+# Logs: the first 40 lines of each (the shipped ones are long; the structure is in the head),
+# after the target's mode byte: strict (0) and with every log rule (15, lines 1 to 3).
+for f in data/examples/*.csv tests/data/bad/*.csv; do
+  for mode in 00 0f; do
+    { printf "\\x$mode"; head -n 40 "$f"; } > "$B/seeds/fuzz_csv/$mode-$(basename "$f")"
+  done
+done
 
 status=0
 for t in $TARGETS; do
