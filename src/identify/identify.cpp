@@ -34,8 +34,8 @@ constexpr double kTorqueShape = 0.5;
 
 // The held-out check's warning: the quarter's error twice the full fit's there, and 2 points
 // above it (a fit to 0.1 % may double to 0.2 % by noise). The real arm's four logs, one at a
-// time with the shipped preprocessing, give 1.01-1.38; the first 0.4 s of trajectory_02 (trim
-// 0.05 s) 28, its first 2 s (trim 0.25 s) 3.3 (docs/identification.md).
+// time with the shipped preprocessing, give 1.01-1.38; trajectory_02's first 100 rows (0.23 s,
+// trim 0.05 s) 28, its first 500 (1.0 s, trim 0.25 s) 3.3 (docs/identification.md).
 constexpr double kHoldoutRatio = 2, kHoldoutExcess = 0.02;
 
 }  // namespace
@@ -95,47 +95,96 @@ std::string three_digits(double x) {
   return text;
 }
 
+// The factor s minimizing sum w (y - s p)^2 over the rows k = first, first + stride, ...: least
+// squares, then three passes reweighted by Huber's rule at 3 robust std of the residuals, so
+// that a glitch of 1e6 N m does not pass for a unit (it pulled the plain factor of the real arm's
+// log from 0.85 to 132). Its correlation too (unweighted). false when p or y is 0 there.
+bool torque_factor(const Eigen::VectorXd& p, const Eigen::VectorXd& y, Eigen::Index first, Eigen::Index stride,
+                   double& s, double& correlation) {
+  double pp = 0, yy = 0, py = 0;
+  for (Eigen::Index k = first; k < y.size(); k += stride) pp += p[k] * p[k], yy += y[k] * y[k], py += p[k] * y[k];
+  if (!(pp > 0 && yy > 0)) return false;
+  s = py / pp;
+  correlation = py / std::sqrt(pp * yy);
+  std::vector<double> e;
+  for (int pass = 0; pass < 3; ++pass) {
+    e.clear();
+    for (Eigen::Index k = first; k < y.size(); k += stride) e.push_back(std::abs(y[k] - s * p[k]));
+    std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
+    const double cut = 3 * 1.4826 * e[e.size() / 2];
+    if (!(cut > 0)) break;
+    double wpp = 0, wpy = 0;
+    for (Eigen::Index k = first; k < y.size(); k += stride) {
+      const double r = std::abs(y[k] - s * p[k]), w = r > cut ? cut / r : 1.0;
+      wpp += w * p[k] * p[k], wpy += w * p[k] * y[k];
+    }
+    if (!(wpp > 0)) break;
+    s = wpy / wpp;
+  }
+  return true;
+}
+
 void check_torque_scale(LogFit& f, const Eigen::VectorXd& phi_nominal, int n, std::vector<std::string>& warnings) {
   const Eigen::VectorXd p = f.regression.W * phi_nominal;
   const Eigen::VectorXd& y = f.regression.y;
-  const double pp = p.squaredNorm();
-  if (!(pp > 0) || y.size() != p.size()) return;
-  const double s = p.dot(y) / pp;
+  double s = 0, pooled_correlation = 0;
+  if (y.size() != p.size() || !torque_factor(p, y, 0, 1, s, pooled_correlation)) return;
   f.design_torque_scale = s;
   // Per joint too: one joint's torque in another unit, or of the other sign, hides in the pooled
   // factor (a flipped joint 1 of the real arm pools to +0.2, no warning). Judged where the
   // prediction has the logged torque's shape (|correlation| above kTorqueShape): a wrist whose
-  // torque is friction the model lacks says nothing either way.
+  // torque is friction the model lacks says nothing either way. The remedy is per joint when the
+  // joints' factors differ: one tau_scale for all would be wrong for each.
+  const auto off = [](double x) { return std::abs(x) > kTorqueScaleWarning || std::abs(x) < 1 / kTorqueScaleWarning; };
   std::vector<std::string> against, scaled;
+  std::vector<double> factor(static_cast<std::size_t>(n), 1.0);
+  bool judged = true;
   for (int j = 0; j < n; ++j) {
-    double pj = 0, yj = 0, py = 0;
-    for (Eigen::Index k = j; k < y.size(); k += n) pj += p[k] * p[k], yj += y[k] * y[k], py += p[k] * y[k];
-    if (!(pj > 0 && yj > 0)) continue;
-    const double c = py / std::sqrt(pj * yj), sj = py / pj;
+    double sj = 0, c = 0;
+    if (!torque_factor(p, y, j, n, sj, c) || std::abs(c) < kTorqueShape) {
+      judged = false;
+      continue;
+    }
+    factor[static_cast<std::size_t>(j)] = sj;
     const std::string joint = "joint " + std::to_string(j + 1) + " (correlation " + three_digits(c) + ", factor " + three_digits(sj) + ")";
-    if (c < -kTorqueShape) against.push_back(joint);
-    else if (c > kTorqueShape && (sj > kTorqueScaleWarning || sj < 1 / kTorqueScaleWarning)) scaled.push_back(joint);
+    if (c < 0) against.push_back(joint);
+    else if (off(sj)) scaled.push_back(joint);
   }
   const auto list = [](const std::vector<std::string>& v) {
     std::string out;
     for (std::size_t k = 0; k < v.size(); ++k) out += (k ? ", " : "") + v[k];
     return out;
   };
+  // The tau_scale that undoes the factors: one number when every joint was judged and all agree
+  // to a factor of 2, else per joint (1 where a joint is fine or not judged).
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (double x : factor) lo = std::min(lo, x), hi = std::max(hi, x);
+  std::string undo;
+  if (judged && lo > 0 && hi < 2 * lo) {
+    undo = three_digits(1 / s);
+  } else {
+    for (int j = 0; j < n; ++j) {
+      const double x = factor[static_cast<std::size_t>(j)];
+      undo += (j ? ", " : "[") + (x < 0 || off(x) ? three_digits(1 / x) : std::string("1"));
+    }
+    undo += "]";
+  }
   const std::string head = f.log.file + ": the logged torques ";
   const std::string unit = "a torque unit? (mN m is 1000: log.tau_scale 0.001; a motor current needs its torque constant "
                            "times the gear ratio), or a robot.theta far off? The fit absorbs such a factor into its parameters";
   if (!against.empty())
     warnings.push_back(head + "of " + list(against) + " run against what the design's robot predicts for this motion: "
-                       "the torque's sign convention is the other of the joint's? log.tau_scale -1 for that joint flips "
-                       "the torque alone (log.sign flips q and tau), or robot.theta is far off");
-  const bool pooled_off = s > kTorqueScaleWarning || (s > 0 && s < 1 / kTorqueScaleWarning);
-  if (pooled_off)
+                       "the torque's sign convention is the other of the joint's? A negative log.tau_scale flips the "
+                       "torque alone (log.sign flips q and tau): log.tau_scale " + undo + " undoes the factors; or "
+                       "robot.theta is far off");
+  else if (s > 0 && off(s))
     warnings.push_back(head + "are " + three_digits(s) + " times what the design's robot predicts for this motion (least "
-                       "squares; log.tau_scale " + three_digits(1 / s) + " would undo it" +
+                       "squares, robust; log.tau_scale " + undo + " would undo it" +
                        (scaled.empty() ? "" : "; " + list(scaled)) + "): " + unit);
   else if (!scaled.empty())
-    warnings.push_back(head + "of " + list(scaled) + " are far from what the design's robot predicts for this motion: " + unit);
-  else if (s < 0 && against.empty())
+    warnings.push_back(head + "of " + list(scaled) + " are far from what the design's robot predicts for this motion "
+                       "(log.tau_scale " + undo + " would undo it): " + unit);
+  else if (s < 0)
     warnings.push_back(head + "are against what the design's robot predicts for this motion (the best factor between them "
                        "is " + three_digits(s) + "): a sign convention (log.sign, or a negative log.tau_scale), or a "
                        "robot.theta far off?");

@@ -369,6 +369,8 @@ std::vector<Eigen::Index> spikes(const Eigen::VectorXd& x, Eigen::VectorXd* medi
     const auto u = static_cast<std::size_t>(i);
     m[u] = window[kSpikeWindow / 2];
     r[u] = x[i] - m[u];
+    threshold[u] = kSpikeFactor * resolution;
+    if (!(std::abs(r[u]) > threshold[u])) continue;  // below the floor: the local step need not be found
     const Eigen::Index d = std::clamp<Eigen::Index>(i - kScaleWindow / 2, 0, (N - 1) - (kScaleWindow - 1));
     for (Eigen::Index k = 0; k + 1 < kScaleWindow; ++k) window[k] = steps[static_cast<std::size_t>(d + k)];
     std::nth_element(window, window + kScaleWindow / 2, window + kScaleWindow - 1);
@@ -434,7 +436,7 @@ std::string spike_text(const std::string& column, std::size_t count, std::size_t
 void check_units(const std::string& file, const std::vector<std::string>& q_columns,
                  const std::vector<std::string>& tau_columns, const Eigen::MatrixXd& q, const Eigen::MatrixXd& tau,
                  const std::vector<std::size_t>& lines, LogDiagnostics& d, const std::vector<std::string>& qdot_columns,
-                 const Eigen::MatrixXd& qdot) {
+                 const Eigen::MatrixXd& qdot, bool despiked) {
   const Eigen::Index N = q.rows();
   if (N < 2) return;
   // Glitches first: a q glitch of 100 rad is not a joint in degrees.
@@ -454,8 +456,12 @@ void check_units(const std::string& file, const std::vector<std::string>& q_colu
                                     lines[static_cast<std::size_t>(found.front())], x[found.front()],
                                     medians[found.front()], unit) +
                          ", " + num(100 * share) +
-                         " % of the column's squares about its mean: a logging glitch? A least-squares fit squares it (and "
-                         "differentiates q and qdot); preprocess.despike replaces such samples by their neighbours' median");
+                         " % of the column's squares about its mean" +
+                         (despiked ? std::string(", left after preprocess.despike's passes: a run of glitches, or a fault "
+                                                 "that lasts; cut it out (log.lines)")
+                                   : std::string(": a logging glitch? A least-squares fit squares it (and differentiates q "
+                                                 "and qdot); preprocess.despike replaces such samples by their neighbours' "
+                                                 "median")));
     return found;
   };
   for (Eigen::Index j = 0; j < tau.cols(); ++j) glitches(tau.col(j), tau_columns[static_cast<std::size_t>(j)], "N m", false);

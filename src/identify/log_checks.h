@@ -34,11 +34,13 @@ LogDiagnostics diagnose_log(const std::string& file, const std::vector<std::stri
 // than kMaxJointSpan (degrees or counts taken as rad; glitches left out), jumps of about 2 pi
 // between samples (angles wrapped to +-pi; the steps to and from a glitch left out), a torque
 // column that never changes (nothing logged there). qdot: N x n, or empty when not logged.
-// lines: the file line of each row, for the messages. Appended to d.findings.
+// lines: the file line of each row, for the messages. despiked: preprocess.despike ran (a glitch
+// left is said as one it could not replace). Appended to d.findings.
 void check_units(const std::string& file, const std::vector<std::string>& q_columns,
                  const std::vector<std::string>& tau_columns, const Eigen::MatrixXd& q, const Eigen::MatrixXd& tau,
                  const std::vector<std::size_t>& lines, LogDiagnostics& d,
-                 const std::vector<std::string>& qdot_columns = {}, const Eigen::MatrixXd& qdot = Eigen::MatrixXd());
+                 const std::vector<std::string>& qdot_columns = {}, const Eigen::MatrixXd& qdot = Eigen::MatrixXd(),
+                 bool despiked = false);
 
 // The samples of x far off their neighbours (logging glitches): farther from the median of the
 // 5 samples around them than 10 x the local step, the median of the 10 steps between the 11

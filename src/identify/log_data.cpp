@@ -15,6 +15,8 @@ namespace {
 
 // resample_dt may refine a log's own step (a 100 Hz log at 1 kHz is 10x), not invent it.
 constexpr double kMaxUpsampling = 100;
+// preprocess.despike's passes over a column, at most.
+constexpr int kDespikePasses = 3;
 
 std::size_t header_line(const CsvTable& table) { return table.lines.empty() ? 1 : table.lines.front() - 1; }
 
@@ -94,7 +96,6 @@ std::vector<Eigen::Index> log_rows(const CsvTable& table, const LogSpec& spec, c
   for (const auto& name : mapped) cols.push_back(&table.column(name));
   const auto& t = table.column(spec.t);
   const std::string at_t = ":" + std::to_string(table.index(spec.t) + 1);
-  const bool windowed = spec.first_line > 0;
   // Cells a logger left empty (or NaN) before its sensors started, or after they stopped: the
   // rows before the first whole one and after the last are dropped; inside, such a row is a
   // dropout the fit cannot bridge, refused.
@@ -106,7 +107,14 @@ std::vector<Eigen::Index> log_rows(const CsvTable& table, const LogSpec& spec, c
   std::size_t begin = 0, end = table.rows();
   while (begin < end && missing(begin) >= 0) ++begin;
   while (end > begin && missing(end - 1) >= 0) --end;
-  if (begin == end) fail(spec.file, "no row has a value in every mapped column (empty or NaN cells everywhere)");
+  if (begin == end) {
+    std::string empty;
+    for (std::size_t c = 0; c < cols.size(); ++c)
+      if (std::all_of(cols[c]->begin(), cols[c]->end(), [](double x) { return std::isnan(x); }))
+        empty += (empty.empty() ? "" : ", ") + ("\"" + mapped[c] + "\"");
+    fail(spec.file, "no row has a value in every mapped column (empty or NaN cells everywhere" +
+                        (empty.empty() ? std::string() : "; empty throughout: " + empty) + ")");
+  }
   if (begin > 0 || end < table.rows())
     notes.push_back(spec.file + ":" + std::to_string(table.lines[0]) + ": " + std::to_string(begin) + " row" +
                     (begin == 1 ? "" : "s") + " at the start and " + std::to_string(table.rows() - end) +
@@ -121,13 +129,13 @@ std::vector<Eigen::Index> log_rows(const CsvTable& table, const LogSpec& spec, c
            "column \"" + mapped[static_cast<std::size_t>(c)] + "\" is empty or NaN inside the log (" + std::to_string(count) +
                " row" + (count == 1 ? "" : "s") + " from here to line " + std::to_string(table.lines[end - 1]) +
                (count == 1 ? " has" : " have") + " such a cell): a sensor dropout the fit cannot bridge; fit the parts around it as logs of their own, "
-               "each with its \"lines\", or fill the cells");
+               "each with its \"lines\" (the part before it ends on line " +
+               std::to_string(table.lines[i > begin ? i - 1 : begin]) + "), or fill the cells");
     }
   std::vector<Eigen::Index> rows;
   std::size_t repeats = 0, first_repeat = 0;
   for (std::size_t i = begin; i < end; ++i) {
     const std::size_t line = table.lines[i];
-    if (windowed && (line < spec.first_line || line > spec.last_line)) continue;
     if (!rows.empty()) {
       const auto prev = static_cast<std::size_t>(rows.back());
       const std::size_t prev_line = table.lines[prev];
@@ -145,20 +153,28 @@ std::vector<Eigen::Index> log_rows(const CsvTable& table, const LogSpec& spec, c
                  "): two samples at one time stamp (a clock coarser than the sampling?); the fit needs each sample's time");
       }
       if (t[i] < t[prev]) {
-        // One row out of place (written late): the next is past the one before it again.
-        if (i + 1 < end && t[i + 1] > t[prev] && (!windowed || table.lines[i + 1] <= spec.last_line))
+        // One row out of place, not two runs: the row before this one is ahead (the rows either
+        // side of it are in order), or this one is late (the next is past the one before it
+        // again, or it is the last).
+        const bool has_next = i + 1 < end, has_before = rows.size() >= 2;
+        const auto before = has_before ? static_cast<std::size_t>(rows[rows.size() - 2]) : prev;
+        if (has_before ? t[i] > t[before] : has_next && t[i + 1] > t[i])
+          fail(spec.file + ":" + std::to_string(prev_line) + at_t,
+               "time " + format_number(t[prev]) + " is ahead of its place: " +
+                   (has_before ? "line " + std::to_string(table.lines[before]) + " has " + format_number(t[before]) + " and " : "") +
+                   "line " + std::to_string(line) + " " + format_number(t[i]) +
+                   " (a stamp written wrong?); delete this line from the file");
+        if (!has_next || t[i + 1] > t[prev])
           fail(spec.file + ":" + std::to_string(line) + at_t,
                "time " + format_number(t[i]) + " is out of order: line " + std::to_string(prev_line) + " has " +
-                   format_number(t[prev]) + " and line " + std::to_string(table.lines[i + 1]) + " " +
-                   format_number(t[i + 1]) + " (a row written late?); delete this line, or fit the rows around it as two "
-                   "logs with \"lines\"");
-        const std::size_t from = windowed ? spec.first_line : table.lines.front(),
-                          to = windowed ? std::min(spec.last_line, table.lines.back()) : table.lines.back();
+                   format_number(t[prev]) +
+                   (has_next ? " and line " + std::to_string(table.lines[i + 1]) + " " + format_number(t[i + 1]) : "") +
+                   " (a row written late?); delete this line from the file");
         fail(spec.file + ":" + std::to_string(line) + at_t,
              "time goes back, from " + format_number(t[prev]) + " on line " + std::to_string(prev_line) + " to " +
                  format_number(t[i]) + ": two runs in one file, or a clock reset? Fit each run as a log of its own, "
-                 "with \"lines\": [" + std::to_string(from) + ", " + std::to_string(prev_line) + "] and [" +
-                 std::to_string(line) + ", " + std::to_string(to) + "] (" + spec.json_path + ".lines)");
+                 "with \"lines\": [" + std::to_string(table.lines[begin]) + ", " + std::to_string(prev_line) + "] and [" +
+                 std::to_string(line) + ", " + std::to_string(table.lines[end - 1]) + "] (" + spec.json_path + ".lines)");
       }
     }
     rows.push_back(static_cast<Eigen::Index>(i));
@@ -188,7 +204,7 @@ std::string units_note(const CsvTable& table, const LogSpec& spec) {
     if (table.read[table.index(name)]) listed += (listed.empty() ? "" : ", ") + name + ": " + unit_of(name);
   const auto hint = [&](const std::string& column, const std::string& key, double scale,
                         std::initializer_list<std::pair<const char*, const char*>> known) {
-    if (scale != 1) return;  // converted already, by the design's own choice
+    if (std::abs(scale) != 1) return;  // converted already, by the design's own choice (-1 flips alone)
     const std::string u = normal(unit_of(column));
     for (const auto& [unit, conversion] : known)
       if (u == unit) {
@@ -265,7 +281,16 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
       for (Eigen::Index j = 0; j < x.cols(); ++j) {
         Eigen::Index first = 0;
         double value = 0, by = 0;
-        const std::size_t count = despike(x.col(j), first, value, by);
+        // Passes until none is found (at most kDespikePasses): a glitch hid a smaller one beside it
+        // by the local step it raised.
+        std::size_t count = despike(x.col(j), first, value, by);
+        for (int pass = 1; pass < kDespikePasses && count > 0;) {
+          Eigen::Index f = 0;
+          double v = 0, b = 0;
+          const std::size_t more = despike(x.col(j), f, v, b);
+          if (more == 0) break;
+          count += more, ++pass;
+        }
         if (count > 0)
           log.diagnostics.findings.push_back(spec.file + ":" + std::to_string(lines[static_cast<std::size_t>(first)]) +
                                              ": column \"" + names[static_cast<std::size_t>(j)] + "\": " +
@@ -278,7 +303,7 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
     replace(tau, spec.tau, "N m");
     if (has_qd) replace(qd, spec.qdot, "rad/s");
   }
-  check_units(spec.file, spec.q, spec.tau, q, tau, lines, log.diagnostics, spec.qdot, qd);
+  check_units(spec.file, spec.q, spec.tau, q, tau, lines, log.diagnostics, spec.qdot, qd, pre.despike);
 
   const Eigen::Index rows = t.size();
   const bool needs_even = pre.filter.enabled || !has_qd || !has_qdd;

@@ -210,20 +210,30 @@ void parse_row(const CsvTable& table, const std::string& line, std::size_t line_
 
 namespace {
 
-// Every selected cell holds text that is not a number, nor empty, nor missing ("s", "rad").
+// No selected cell a number, at least one text that is neither missing nor the column's own name
+// ("s", "rad"; an empty unit for a dimensionless column); a row that repeats the header is not
+// one (a logger restarted in append mode: refused as data, at its line).
+bool repeats_header(const CsvTable& table, const std::string& line) {
+  bool unterminated = false;
+  auto fields = split(line, unterminated);
+  drop_trailing_empty(fields, table.header.size());
+  return !unterminated && fields == table.header;
+}
+
 bool is_units_row(const CsvTable& table, const std::string& line) {
   bool unterminated = false;
   auto fields = split(line, unterminated);
   drop_trailing_empty(fields, table.header.size());
   if (unterminated || fields.size() != table.header.size()) return false;
-  bool any = false;
+  bool any = false, header = true;
   for (std::size_t j = 0; j < fields.size(); ++j) {
     if (!table.read[j]) continue;
     double value = 0;
-    if (fields[j].empty() || is_missing(fields[j]) || parse_number(fields[j], value)) return false;
-    any = true;
+    if (parse_number(fields[j], value)) return false;
+    header = header && fields[j] == table.header[j];
+    any = any || (!fields[j].empty() && !is_missing(fields[j]));
   }
-  return any;
+  return any && !header;
 }
 
 }  // namespace
@@ -280,6 +290,10 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source, const 
     try {
       parse_row(table, line, line_number, values, rules.missing_as_nan);
     } catch (const InputError& e) {
+      if (repeats_header(table, line))  // looked for only here: a split more per row otherwise
+        fail(where(source, line_number, 1),
+             "the header again: a logger restarted in append mode? The runs before and after it are logs of their "
+             "own: fit each with its lines (a log's \"lines\": [first, last])");
       if (!cut) throw;
       if (rules.last_line == LastLine::refuse)
         fail(e.where(), e.rule() + " (the file's last line, with no line break after it: was the file cut short?)");

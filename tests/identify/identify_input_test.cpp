@@ -152,10 +152,18 @@ TEST_F(IdentifyInput, DegreesAreSaidUnlessQScaleConvertsThem) {
   EXPECT_EQ(converted.find("q spans"), std::string::npos) << converted;
 }
 
+// Time that does not increase is refused at the line to mend: one row ahead of its place (the
+// rows either side of it in order), one late (the next past the one before it again), or two
+// runs (RealLoggerFaults.TwoRunsInOneFileAreFittedWithTheirLines).
 TEST_F(IdentifyInput, NonMonotonicTimeNamesLineAndColumn) {
-  expect_log_error("time,pos1,pos2,tau1,tau2\n0,0,0,0,0\n0.02,0,0,0,0\n0.01,0,0,0,0\n",
-                   {"arm.csv:4:1:", "time goes back, from 0.02 on line 3 to 0.01",
-                    "a log of its own, with \"lines\": [2, 3] and [4, 4] (identify.log.lines)"});
+  const std::string head = "time,pos1,pos2,tau1,tau2\n0,0,0,0,0\n0.01,0,0,0,0\n";
+  expect_log_error(head + "0.9,0,0,0,0\n0.03,0,0,0,0\n0.04,0,0,0,0\n",
+                   {"arm.csv:4:1:", "time 0.9 is ahead of its place: line 3 has 0.01 and line 5 0.03"});
+  expect_log_error("time,pos1,pos2,tau1,tau2\n0.9,0,0,0,0\n0.01,0,0,0,0\n0.02,0,0,0,0\n",
+                   {"arm.csv:2:1:", "time 0.9 is ahead of its place: line 3 0.01"});
+  expect_log_error(head + "0.02,0,0,0,0\n0.005,0,0,0,0\n0.03,0,0,0,0\n",
+                   {"arm.csv:5:1:", "time 0.005 is out of order: line 4 has 0.02 and line 6 0.03 (a row written late?)"});
+  expect_log_error(head + "0.02,0,0,0,0\n0.005,0,0,0,0\n", {"arm.csv:5:1:", "time 0.005 is out of order: line 4 has 0.02 (a row"});
 }
 
 // What real loggers leave in a file, mended as a user would by hand, to the very fit of the
@@ -223,7 +231,7 @@ TEST_F(RealLoggerFaults, TwoRunsInOneFileAreFittedWithTheirLines) {
   // not read, so each run fits from its lines.
   const std::string appended = clean + clean;  // the second header on line rows + 2
   const std::string second_end = std::to_string(2 * rows + 2);
-  expect_log_error(appended, {("arm.csv:" + second + ":1:").c_str(), "\"time\" is not a number"});
+  expect_log_error(appended, {("arm.csv:" + second + ":1:").c_str(), "the header again: a logger restarted in append mode?"});
   EXPECT_TRUE(matrices_near(fit(appended, R"(, "lines": [2, )" + last + "]").estimate.phi, expected, 0.0));
   EXPECT_TRUE(matrices_near(fit(appended, R"(, "lines": [)" + std::to_string(rows + 3) + ", " + second_end + "]").estimate.phi,
                             expected, 0.0));
@@ -277,6 +285,7 @@ TEST_F(RealLoggerFaults, AGlitchIsSaidAndDespikeMendsIt) {
   glitched.replace(starts[198], row.size(), row.substr(0, comma) + ",1e6\n");
   const auto raw = fit(glitched);
   EXPECT_TRUE(said(raw, "arm.csv: column \"tau2\": 1 sample far off its neighbours (at line 200: 1e+06 where"));
+  EXPECT_FALSE(said(raw, "times what"));  // the torque factor is robust to it
   const auto mended = fit(glitched, "", R"(, "preprocess": {"despike": true})");
   EXPECT_TRUE(said(mended, "arm.csv:200: column \"tau2\": 1 glitch replaced by the median of its neighbours"));
   EXPECT_FALSE(said(mended, "far off"));
@@ -318,7 +327,8 @@ TEST_F(RealLoggerFaults, TorquesInAnotherUnitAreSaid) {
   // One joint's torque in another unit, or of the other sign, is named: tau_scale -1 undoes the
   // flip, which pools to a factor within 10.
   const auto one_milli = fit(clean, R"(, "tau_scale": [1, 1000])");
-  EXPECT_TRUE(said(one_milli, "times what the design's robot predicts for this motion (least squares; log.tau_scale"));
+  EXPECT_TRUE(said(one_milli, "times what the design's robot predicts for this motion (least squares, robust; "
+                              "log.tau_scale [1, 0.0009988] would undo it"));
   EXPECT_TRUE(said(one_milli, "; joint 2 (correlation 1, factor 1001)"));
   EXPECT_FALSE(said(one_milli, "joint 1 (correlation"));
   const auto flipped = fit(clean, R"(, "tau_scale": [-1, 1])");
