@@ -151,6 +151,8 @@ namespace {
 // Beyond any logged SI quantity (a nanosecond UNIX time is 1.7e18): a value past it is a logging
 // fault, and its square would overflow the solvers' sums of squares.
 constexpr double kMaxMagnitude = 1e100;  // the message below names it
+// Rows of one width for the last field before a cut last line's shorter one is taken as cut.
+constexpr std::size_t kFixedWidthRows = 20;
 
 // One more field than the header, the last one empty: a trailing comma, as many loggers write.
 void drop_trailing_empty(std::vector<std::string>& fields, std::size_t expected) {
@@ -174,10 +176,12 @@ bool is_missing(const std::string& f) {
 }
 
 void parse_row(const CsvTable& table, const std::string& line, std::size_t line_number, std::vector<double>& values,
-               bool missing_as_nan) {
+               bool missing_as_nan, std::size_t& last_width) {
   const std::string& source = table.source;
   auto fields = split_checked(line, where(source, line_number, 1));
   drop_trailing_empty(fields, table.header.size());
+  // (A sign is not counted: fixed-width printing gives negative numbers one character more.)
+  last_width = fields.empty() ? 0 : fields.back().size() - (!fields.back().empty() && (fields.back()[0] == '-' || fields.back()[0] == '+'));
   if (fields.size() != table.header.size()) {
     // Decimal commas split each number in two: many more fields, and no decimal point anywhere.
     const bool decimal_commas = fields.size() >= table.header.size() + (table.header.size() + 1) / 2 &&
@@ -274,6 +278,7 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source, const 
     for (std::size_t j = 0; j < table.header.size(); ++j)
       table.read[j] = std::find(only->begin(), only->end(), table.header[j]) != only->end();
   std::vector<double> values(table.header.size());
+  std::size_t width = 0, width_run = 0;  // the last field's width, and the rows in a row that had it
   while (in.next(line)) {
     ++line_number;
     if (lines.first > 0 && (line_number < lines.first || line_number > lines.second)) continue;
@@ -287,8 +292,17 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source, const 
       table.units_line = line_number;
       continue;
     }
+    std::size_t last_width = 0;
     try {
-      parse_row(table, line, line_number, values, rules.missing_as_nan);
+      parse_row(table, line, line_number, values, rules.missing_as_nan, last_width);
+      // A logger that prints fixed-width numbers (%.18e) and stopped within the last one: the
+      // line parses, its last field shorter than on every one of the rows before.
+      if (cut && width_run >= kFixedWidthRows && last_width < width)
+        fail(where(source, line_number, table.header.size()),
+             "the last field has " + std::to_string(last_width) + " characters, where the " +
+                 std::to_string(width_run) + " rows before have " + std::to_string(width));
+      width_run = last_width == width ? width_run + 1 : 1;
+      width = last_width;
     } catch (const InputError& e) {
       if (repeats_header(table, line))  // looked for only here: a split more per row otherwise
         fail(where(source, line_number, 1),

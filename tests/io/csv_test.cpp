@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -135,6 +136,29 @@ TEST(CsvReader, ALogsLastLineCutShortIsDroppedWithANote) {
       EXPECT_EQ(std::string(e.what()).find("cut short"), std::string::npos) << e.what();
     }
   }
+}
+
+// A logger printing fixed-width numbers, stopped within the last one: the last line parses but
+// its last field is shorter than on the 20 or more rows before; dropped as cut. With a line break
+// after it, or after rows of varying width (shortest round-trip printing), it is data.
+TEST(CsvReader, AFixedWidthLastFieldCutShortIsDropped) {
+  std::string fixed = "t,tau1\n", varying = "t,tau1\n";
+  for (int i = 0; i < 25; ++i) {
+    char row[64];
+    std::snprintf(row, sizeof row, "%.6e,%.6e\n", 0.01 * i, -0.618 + 0.001 * i);
+    fixed += row;
+    varying += format_number(0.01 * i) + "," + format_number(-0.618 + 0.001 * i) + "\n";  // 0.003, 0.30000000000000004, ...
+  }
+  const CsvRules log{.last_line = LastLine::drop_cut};
+  const CsvTable cut = parse_csv(fixed + "2.500000e-01,-6.18e-0", "log.csv", nullptr, log);
+  EXPECT_EQ(cut.rows(), 25u);
+  ASSERT_EQ(cut.warnings.size(), 1u);
+  EXPECT_NE(cut.warnings[0].find("log.csv:27:2: the file's last line is cut short (the last field has 7 characters, where "
+                                 "the 25 rows before have 12"), std::string::npos) << cut.warnings[0];
+  EXPECT_EQ(parse_csv(fixed + "2.500000e-01,-6.18e-0\n", "log.csv", nullptr, log).rows(), 26u);
+  EXPECT_EQ(parse_csv(fixed + "2.500000e-01,6.180000e-01", "log.csv", nullptr, log).rows(), 26u);  // no sign: whole
+  EXPECT_EQ(parse_csv(varying + "25,2", "log.csv", nullptr, log).rows(), 26u);
+  EXPECT_THROW(parse_csv(fixed + "2.500000e-01,-6.18e-0", "log.csv"), InputError);
 }
 
 // A log's empty or NaN cells read as NaN (infinities stay refused), and its units row is kept
