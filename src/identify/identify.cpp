@@ -86,10 +86,8 @@ HoldoutCheck holdout_check(const std::vector<LogFit>& fits, int n, const Eigen::
 
 namespace {
 
-// The scale s that fits the design's predicted torques W phi_nominal to the logged ones y (least
-// squares: s = p.y / p.p), said when it is far from 1: the fit would absorb it into every
-// parameter and look as good as with the right unit.
-std::string three_digits(double x) {
+// Four significant digits, for messages.
+std::string short_number(double x) {
   char text[32];
   std::snprintf(text, sizeof text, "%.4g", x);
   return text;
@@ -124,6 +122,9 @@ bool torque_factor(const Eigen::VectorXd& p, const Eigen::VectorXd& y, Eigen::In
   return true;
 }
 
+// The factor s that fits the design's predicted torques W phi_nominal to the logged ones y, said
+// when it is far from 1 (or negative): the fit would absorb it into every parameter and look as
+// good as with the right unit.
 void check_torque_scale(LogFit& f, const Eigen::VectorXd& phi_nominal, int n, std::vector<std::string>& warnings) {
   const Eigen::VectorXd p = f.regression.W * phi_nominal;
   const Eigen::VectorXd& y = f.regression.y;
@@ -146,7 +147,7 @@ void check_torque_scale(LogFit& f, const Eigen::VectorXd& phi_nominal, int n, st
       continue;
     }
     factor[static_cast<std::size_t>(j)] = sj;
-    const std::string joint = "joint " + std::to_string(j + 1) + " (correlation " + three_digits(c) + ", factor " + three_digits(sj) + ")";
+    const std::string joint = "joint " + std::to_string(j + 1) + " (correlation " + short_number(c) + ", factor " + short_number(sj) + ")";
     if (c < 0) against.push_back(joint);
     else if (off(sj)) scaled.push_back(joint);
   }
@@ -161,11 +162,11 @@ void check_torque_scale(LogFit& f, const Eigen::VectorXd& phi_nominal, int n, st
   for (double x : factor) lo = std::min(lo, x), hi = std::max(hi, x);
   std::string undo;
   if (judged && lo > 0 && hi < 2 * lo) {
-    undo = three_digits(1 / s);
+    undo = short_number(1 / s);
   } else {
     for (int j = 0; j < n; ++j) {
       const double x = factor[static_cast<std::size_t>(j)];
-      undo += (j ? ", " : "[") + (x < 0 || off(x) ? three_digits(1 / x) : std::string("1"));
+      undo += (j ? ", " : "[") + (x < 0 || off(x) ? short_number(1 / x) : std::string("1"));
     }
     undo += "]";
   }
@@ -178,7 +179,7 @@ void check_torque_scale(LogFit& f, const Eigen::VectorXd& phi_nominal, int n, st
                        "torque alone (log.sign flips q and tau): log.tau_scale " + undo + " undoes the factors; or "
                        "robot.theta is far off");
   else if (s > 0 && off(s))
-    warnings.push_back(head + "are " + three_digits(s) + " times what the design's robot predicts for this motion (least "
+    warnings.push_back(head + "are " + short_number(s) + " times what the design's robot predicts for this motion (least "
                        "squares, robust; log.tau_scale " + undo + " would undo it" +
                        (scaled.empty() ? "" : "; " + list(scaled)) + "): " + unit);
   else if (!scaled.empty())
@@ -186,7 +187,7 @@ void check_torque_scale(LogFit& f, const Eigen::VectorXd& phi_nominal, int n, st
                        "(log.tau_scale " + undo + " would undo it): " + unit);
   else if (s < 0)
     warnings.push_back(head + "are against what the design's robot predicts for this motion (the best factor between them "
-                       "is " + three_digits(s) + "): a sign convention (log.sign, or a negative log.tau_scale), or a "
+                       "is " + short_number(s) + "): a sign convention (log.sign, or a negative log.tau_scale), or a "
                        "robot.theta far off?");
 }
 

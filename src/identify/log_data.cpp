@@ -85,11 +85,12 @@ void drop_stale_rows(const std::string& file, Eigen::VectorXd& t, Eigen::MatrixX
   if (qdd.size() != 0) qdd = select_rows(qdd, rows);
 }
 
-
-// The data rows that make the log (indices into the table): those within log.lines; of rows that
-// repeat the row before them in every mapped column, time included (a logger that wrote a
-// sample twice), the first, with a note; the time of the others must increase, or the message
-// says what to do: two runs in one file are fitted as two logs, each with its lines.
+// The data rows that make the log (indices into the table, which holds log.lines' rows only):
+// rows with an empty or NaN mapped cell before the first whole row and after the last are
+// dropped with a note (inside, refused); of rows that repeat the row before them in every mapped
+// column, time included (a logger that wrote a sample twice), the first, with a note; the time
+// of the others must increase, or the message says what to do: one row out of place is to be
+// deleted, two runs in one file are fitted as two logs, each with its lines.
 std::vector<Eigen::Index> log_rows(const CsvTable& table, const LogSpec& spec, const std::vector<std::string>& mapped,
                                    std::vector<std::string>& notes) {
   std::vector<const std::vector<double>*> cols;  // mapped's, in its order (every one is in the file: checked)
