@@ -37,6 +37,7 @@ constexpr double kTorqueShape = 0.5;
 // time with the shipped preprocessing, give 1.01-1.38; trajectory_02's first 100 rows (0.23 s,
 // trim 0.05 s) 28, its first 500 (1.0 s, trim 0.25 s) 3.3 (docs/identification.md).
 constexpr double kHoldoutRatio = 2, kHoldoutExcess = 0.02;
+constexpr double kHoldoutRank = 1e-12;
 
 }  // namespace
 
@@ -65,8 +66,11 @@ HoldoutCheck holdout_check(const std::vector<LogFit>& fits, int n, const Eigen::
   if (eig.info() != Eigen::Success) return h;
   const Eigen::VectorXd& ev = eig.eigenvalues();
   Eigen::VectorXd coeff = eig.eigenvectors().transpose() * b.cwiseQuotient(scale);
-  for (Eigen::Index i = 0; i < m; ++i)  // the pseudo-inverse, as ordinary_least_squares (sigma^2 here)
-    coeff[i] = ev[i] > kRankTolerance * kRankTolerance * ev[m - 1] ? coeff[i] / ev[i] : 0.0;
+  // The pseudo-inverse, truncated at kHoldoutRank of the largest eigenvalue (singular values at
+  // its square root, 1e-6): the normal equations resolve no finer. (A direction the whole log
+  // leaves unexcited changes no prediction, whatever its coefficient; one the head leaves
+  // unexcited is what the check is for.)
+  for (Eigen::Index i = 0; i < m; ++i) coeff[i] = ev[i] > kHoldoutRank * ev[m - 1] ? coeff[i] / ev[i] : 0.0;
   const Eigen::VectorXd phi_head = (eig.eigenvectors() * coeff).cwiseQuotient(scale);
   double held = 0, in_fit = 0, measured = 0;
   for (const LogFit& f : fits) {

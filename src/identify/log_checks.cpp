@@ -321,7 +321,8 @@ constexpr double kWrapStep = std::numbers::pi;
 constexpr double kWrapMedianShare = 0.01;
 // A glitch: a sample farther from the median of the kSpikeWindow samples around it than
 // kSpikeFactor times the local step, the median of the kScaleWindow - 1 steps between the
-// samples around it (or the column's resolution, value_quantum, when larger). Local, so that a
+// samples around it (or the column's resolution, the kResolutionQuantile quantile of its nonzero
+// steps, when larger), while the samples either side of it agree. Local, so that a
 // glitch of 2 rad in a motion that moves 0.04 rad a sample is one, and a fast motion amid long
 // rests is not (a whole-log scale missed the first and flagged the second); a median, so that
 // the glitch's own two to four steps do not raise it. For noise alone the median step is 0.95
@@ -422,7 +423,7 @@ std::size_t despike(Eigen::Ref<Eigen::VectorXd> x, Eigen::Index& first, double& 
 
 namespace {
 
-// "column \"tau1\": 1 sample far off its neighbours (line 2001: 1e+06 where their median is
+// "column \"tau1\": 1 sample far off its neighbours (at line 2001: 1e+06 where their median is
 // 0.12 N m)".
 std::string spike_text(const std::string& column, std::size_t count, std::size_t line, double value, double median,
                        const char* unit) {

@@ -166,15 +166,19 @@ std::vector<std::string> split_checked(const std::string& line, const std::strin
   return fields;
 }
 
-// Data line line_number's selected fields into values (the others left as they are), or an
-// InputError naming the line and the column.
-// A cell a logger leaves for a value it does not have yet.
+// A cell a logger leaves for a value it does not have yet: empty, nan, NA or null, any case
+// (no copy: it runs on every cell of a log).
 bool is_missing(const std::string& f) {
-  std::string lower;
-  for (char c : f) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return lower.empty() || lower == "nan" || lower == "-nan" || lower == "+nan" || lower == "na" || lower == "null";
+  if (f.size() > 4) return false;
+  char lower[5] = {};
+  for (std::size_t i = 0; i < f.size(); ++i) lower[i] = static_cast<char>(std::tolower(static_cast<unsigned char>(f[i])));
+  const std::string_view v(lower, f.size());
+  return v.empty() || v == "nan" || v == "-nan" || v == "+nan" || v == "na" || v == "null";
 }
 
+// Data line line_number's selected fields into values (the others left as they are), or an
+// InputError naming the line and the column; last_width: the last field's characters, sign
+// aside.
 void parse_row(const CsvTable& table, const std::string& line, std::size_t line_number, std::vector<double>& values,
                bool missing_as_nan, std::size_t& last_width) {
   const std::string& source = table.source;
@@ -214,9 +218,7 @@ void parse_row(const CsvTable& table, const std::string& line, std::size_t line_
 
 namespace {
 
-// No selected cell a number, at least one text that is neither missing nor the column's own name
-// ("s", "rad"; an empty unit for a dimensionless column); a row that repeats the header is not
-// one (a logger restarted in append mode: refused as data, at its line).
+// The header's fields again (a logger restarted in append mode).
 bool repeats_header(const CsvTable& table, const std::string& line) {
   bool unterminated = false;
   auto fields = split(line, unterminated);
@@ -224,6 +226,9 @@ bool repeats_header(const CsvTable& table, const std::string& line) {
   return !unterminated && fields == table.header;
 }
 
+// No selected cell a number, at least one a text that is not missing ("s", "rad"; a unit may be
+// empty, for a dimensionless column); the header's own names are no units row (refused as data,
+// at their line, as a restart).
 bool is_units_row(const CsvTable& table, const std::string& line) {
   bool unterminated = false;
   auto fields = split(line, unterminated);
