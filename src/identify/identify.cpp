@@ -764,6 +764,15 @@ std::string result_report(const Design& design, const IdentifySpec& spec, const 
        << " | " << fixed(r.phi_std_correlated[k], 3) << " | " << fixed(r.ols[k], 6) << " | " << fixed(e.phi_initial[k], 6) << " |\n";
   os << "\nRegressor (column-scaled): rank " << r.excitation.rank << " of " << l.size << ", condition number "
      << fixed(r.excitation.condition_number, 4) << ". Residual std " << fixed(e.residual_sigma, 4) << " N m.\n\n";
+  // The checks a fit's own error cannot make (docs/identification.md).
+  if (std::isfinite(r.holdout.error))
+    os << "Held out: the last quarter of each identification log, fitted without it (OLS), has a torque error of "
+       << percent(r.holdout.error) << ", against " << percent(r.holdout.in_fit) << " in the fit of every sample"
+       << (r.holdout.warned ? " (warned: the fit does not carry over)" : "") << ".\n";
+  os << "Logged torques against the design's robot (least-squares factor, 1 for the right unit):";
+  for (const auto* group : {&r.identification, &r.validation})
+    for (const LogFit& f : *group) os << " " << f.log.name << " " << fixed(f.design_torque_scale, 4) << ";";
+  os << "\n\n";
   os << "Solver: " << e.termination << " after " << e.iterations << " iterations, cost " << fixed(e.initial_cost, 6)
      << " -> " << fixed(e.final_cost, 6) << ", " << fixed(e.time_seconds, 3) << " s.\n\n";
   os << "## Torque errors\n\nEach cell: residual RMS per joint [N m], then ||residual|| / ||tau||.\n\n";

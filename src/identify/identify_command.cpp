@@ -161,6 +161,9 @@ int run_identify_command(const std::string& design_path, const std::string& out_
             << " log(s); relative torque error " << 100 * result.identification_stacked.relative_error << " %";
   for (const auto& f : result.validation)
     std::cerr << ", " << f.log.name << " " << 100 * f.metrics.relative_error << " %";
+  if (std::isfinite(result.holdout.error))
+    std::cerr << "; held-out quarter " << 100 * result.holdout.error << " % (the full fit there "
+              << 100 * result.holdout.in_fit << " %)";
   std::cerr << ". Results in " << out_dir << "\n";
   return 0;
 }

@@ -71,6 +71,19 @@ TEST(IdentifyCommand, WritesIdentifiedJsonReportFitAndPlots) {
   EXPECT_EQ(fit.rows(), 2u * 1101u);
   EXPECT_NEAR(fit.columns[2][10] - fit.columns[3][10], fit.columns[4][10], 1e-12);
   EXPECT_NE(read_text(out + "/report.md").find("| arm | identification |"), std::string::npos);
+  // The checks a fit's error cannot make, in identified.json and report.md: the held-out quarter
+  // (the synthetic arm's fit carries over: within 2x of the full fit there, not warned) and the
+  // torques' factor against the design's robot (its own theta: 1 to the noise's and the
+  // differentiation's 1e-2).
+  const double held = j["holdout"]["relative_torque_error"].get<double>(),
+               in_fit = j["holdout"]["in_fit_relative_torque_error"].get<double>();
+  EXPECT_LT(held, 2 * in_fit) << held << " " << in_fit;
+  EXPECT_NEAR(j["identification"]["logs"][0]["design_torque_scale"].get<double>(), 1.0, 1e-2);
+  const std::string report = read_text(out + "/report.md");
+  EXPECT_NE(report.find("Held out: the last quarter of each identification log, fitted without it (OLS), has a torque error of "),
+            std::string::npos);
+  EXPECT_NE(report.find("Logged torques against the design's robot (least-squares factor, 1 for the right unit): arm "),
+            std::string::npos);
   if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
     // The curves are data blocks in the script (each log's envelope), not reads of fit.csv.
     const std::string script = read_text(out + "/plots.gp");
