@@ -191,28 +191,22 @@ const Regression& stacked(const std::vector<const Regression*>& parts, Regressio
   return storage = stack(parts);
 }
 
-LeastSquares least_squares(const Regression& r) {
-  LeastSquares ls;
-  ls.rows = r.W.rows();
-  ls.scales = column_scales(r.W);
-  ls.y_squared = r.y.squaredNorm();
-  const Eigen::Index cols = r.W.cols(), rows = r.W.rows();
-  ls.R = Eigen::MatrixXd::Zero(cols, cols);
-  ls.qty = Eigen::VectorXd::Zero(cols);
-  const Eigen::VectorXd inverse = ls.scales.cwiseInverse();
-  // The first block alone, then each next one under the R so far: [R; W_b S^-1] = Q' R', and
-  // Q'^T [Q^T y; y_b] gives the new Q^T y. Householder QR of the column-scaled rows throughout.
-  Eigen::Index done = 0, m = 0;  // rows folded in; rows of R in use (< cols while few rows)
-  Eigen::MatrixXd block;
-  Eigen::VectorXd rhs;
-  while (done < rows || done == 0) {
-    const Eigen::Index take = std::min(kQrBlockRows, rows - done);
+namespace {
+
+// Folds rows [first, first + count) of r into ls (R and Q^T y), kQrBlockRows at a time: each block
+// under the R so far, [R; W_b S^-1] = Q' R', and Q'^T [Q^T y; y_b] gives the new Q^T y. Householder
+// QR of the column-scaled rows throughout. m: the rows of R in use (< cols while few rows).
+void fold_rows(LeastSquares& ls, const Eigen::VectorXd& inverse, const Regression& r, Eigen::Index first,
+               Eigen::Index count, Eigen::Index& m, Eigen::MatrixXd& block, Eigen::VectorXd& rhs) {
+  const Eigen::Index cols = r.W.cols();
+  for (Eigen::Index done = 0; done < count;) {
+    const Eigen::Index take = std::min(kQrBlockRows, count - done);
     block.resize(m + take, cols);
     rhs.resize(m + take);
     block.topRows(m) = ls.R.topRows(m);
     rhs.head(m) = ls.qty.head(m);
-    block.bottomRows(take) = r.W.middleRows(done, take) * inverse.asDiagonal();
-    rhs.tail(take) = r.y.segment(done, take);
+    block.bottomRows(take) = r.W.middleRows(first + done, take) * inverse.asDiagonal();
+    rhs.tail(take) = r.y.segment(first + done, take);
     Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(block);
     m = std::min(cols, m + take);
     ls.R.setZero();
@@ -220,8 +214,45 @@ LeastSquares least_squares(const Regression& r) {
     ls.qty.setZero();
     ls.qty.head(m) = (qr.householderQ().transpose() * rhs).head(m);
     done += take;
-    if (rows == 0) break;
   }
+}
+
+}  // namespace
+
+LeastSquares least_squares(const Regression& r) {
+  LeastSquares ls;
+  ls.rows = r.W.rows();
+  ls.scales = column_scales(r.W);
+  ls.y_squared = r.y.squaredNorm();
+  const Eigen::Index cols = r.W.cols();
+  ls.R = Eigen::MatrixXd::Zero(cols, cols);
+  ls.qty = Eigen::VectorXd::Zero(cols);
+  Eigen::Index m = 0;
+  Eigen::MatrixXd block;
+  Eigen::VectorXd rhs;
+  fold_rows(ls, ls.scales.cwiseInverse(), r, 0, r.W.rows(), m, block, rhs);
+  return ls;
+}
+
+LeastSquares least_squares(const std::vector<const Regression*>& parts, const std::vector<Eigen::Index>& rows) {
+  if (parts.empty() || parts.size() != rows.size()) throw std::logic_error("least_squares: one row count per part");
+  const Eigen::Index cols = parts.front()->W.cols();
+  LeastSquares ls;
+  Eigen::VectorXd squares = Eigen::VectorXd::Zero(cols);
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    ls.rows += rows[k];
+    squares += parts[k]->W.topRows(rows[k]).colwise().squaredNorm().transpose();
+    ls.y_squared += parts[k]->y.head(rows[k]).squaredNorm();
+  }
+  ls.scales = squares.cwiseSqrt();
+  for (auto& x : ls.scales) x = x > 0 ? x : 1.0;  // as column_scales: a zero column left unscaled
+  ls.R = Eigen::MatrixXd::Zero(cols, cols);
+  ls.qty = Eigen::VectorXd::Zero(cols);
+  const Eigen::VectorXd inverse = ls.scales.cwiseInverse();
+  Eigen::Index m = 0;
+  Eigen::MatrixXd block;
+  Eigen::VectorXd rhs;
+  for (std::size_t k = 0; k < parts.size(); ++k) fold_rows(ls, inverse, *parts[k], 0, rows[k], m, block, rhs);
   return ls;
 }
 

@@ -65,6 +65,10 @@ struct LeastSquares {
 // one QR, as before.
 constexpr Eigen::Index kQrBlockRows = 65536;
 LeastSquares least_squares(const Regression& r);
+// The same for the first rows[k] rows of each parts[k], stacked in order (nothing copied; the
+// column scales over those rows): the logs' heads, as the held-out check fits them.
+// std::logic_error unless there is one row count per part.
+LeastSquares least_squares(const std::vector<const Regression*>& parts, const std::vector<Eigen::Index>& rows);
 
 // How well the stacked regressor excites phi: SVD of W with unit-norm columns.
 struct Excitation {

@@ -1,6 +1,5 @@
 #include "identify/identify.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -34,47 +33,29 @@ constexpr double kTorqueShape = 0.5;
 
 // The held-out check's warning: the quarter's error twice the full fit's there, and 2 points
 // above it (a fit to 0.1 % may double to 0.2 % by noise). The real arm's four logs, one at a
-// time with the shipped preprocessing, give 1.01-1.38; trajectory_02's first 100 rows (0.23 s,
-// trim 0.05 s) 28, its first 500 (1.0 s, trim 0.25 s) 3.3 (docs/identification.md).
+// time with the shipped preprocessing, give 1.01-1.38 (scratch runs); trajectory_02's first 100
+// rows (0.23 s, trim 0.05 s) 28 (docs/figures.tsv: dp_short).
 constexpr double kHoldoutRatio = 2, kHoldoutExcess = 0.02;
-constexpr double kHoldoutRank = 1e-12;
 
 }  // namespace
 
-// By normal equations streamed over W's rows: nothing of W is copied (a long log's W is the
-// largest thing here). Column-scaled, so that the squared condition number of a well-excited
-// fit (1e3 at the warning: 1e6) costs nothing of double's precision.
+// The heads' QR folded from each log's rows in place (least_squares over parts): nothing of W is
+// copied (a long log's W is the largest thing here).
 HoldoutCheck holdout_check(const std::vector<LogFit>& fits, int n, const Eigen::VectorXd& phi_full) {
   HoldoutCheck h;
-  const Eigen::Index m = phi_full.size();
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, m);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(m);
   const auto split = [&](const Regression& r) {
     const Eigen::Index samples = r.W.rows() / n;
     return n * (samples - static_cast<Eigen::Index>(std::ceil(h.fraction * static_cast<double>(samples))));
   };
-  for (const LogFit& f : fits) {
-    const Eigen::Index head = split(f.regression);
-    A.selfadjointView<Eigen::Lower>().rankUpdate(f.regression.W.topRows(head).transpose());
-    b.noalias() += f.regression.W.topRows(head).transpose() * f.regression.y.head(head);
-  }
-  A = A.selfadjointView<Eigen::Lower>();
-  Eigen::VectorXd scale = A.diagonal().cwiseSqrt();
-  for (auto& s : scale) s = s > 0 ? s : 1.0;
-  const Eigen::MatrixXd As = scale.cwiseInverse().asDiagonal() * A * scale.cwiseInverse().asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(As);
-  if (eig.info() != Eigen::Success) return h;
-  const Eigen::VectorXd& ev = eig.eigenvalues();
-  Eigen::VectorXd coeff = eig.eigenvectors().transpose() * b.cwiseQuotient(scale);
-  // The pseudo-inverse, truncated at kHoldoutRank of the largest eigenvalue (singular values at
-  // its square root, 1e-6): the normal equations resolve no finer. (A direction the whole log
-  // leaves unexcited changes no prediction, whatever its coefficient; one the head leaves
-  // unexcited is what the check is for.)
-  for (Eigen::Index i = 0; i < m; ++i) coeff[i] = ev[i] > kHoldoutRank * ev[m - 1] ? coeff[i] / ev[i] : 0.0;
-  const Eigen::VectorXd phi_head = (eig.eigenvectors() * coeff).cwiseQuotient(scale);
+  std::vector<const Regression*> parts;
+  std::vector<Eigen::Index> heads;
+  for (const LogFit& f : fits) parts.push_back(&f.regression), heads.push_back(split(f.regression));
+  if (parts.empty()) return h;
+  const Eigen::VectorXd phi_head = ordinary_least_squares(least_squares(parts, heads));
   double held = 0, in_fit = 0, measured = 0;
-  for (const LogFit& f : fits) {
-    const Eigen::Index head = split(f.regression), tail = f.regression.W.rows() - head;
+  for (std::size_t k = 0; k < fits.size(); ++k) {
+    const LogFit& f = fits[k];
+    const Eigen::Index tail = f.regression.W.rows() - heads[k];
     const auto W = f.regression.W.bottomRows(tail);
     const auto y = f.regression.y.tail(tail);
     held += (y - W * phi_head).squaredNorm();
@@ -99,8 +80,8 @@ std::string short_number(double x) {
 
 // The factor s minimizing sum w (y - s p)^2 over the rows k = first, first + stride, ...: least
 // squares, then three passes reweighted by Huber's rule at 3 robust std of the residuals, so
-// that a glitch of 1e6 N m does not pass for a unit (it pulled the plain factor of the real arm's
-// log from 0.85 to 132). Its correlation too (unweighted). false when p or y is 0 there.
+// that a glitch of 1e6 N m does not pass for a unit (RealLoggerFaults.AGlitchIsSaidAndDespikeMendsIt).
+// Its correlation too (unweighted). false when p or y is 0 there.
 bool torque_factor(const Eigen::VectorXd& p, const Eigen::VectorXd& y, Eigen::Index first, Eigen::Index stride,
                    double& s, double& correlation) {
   double pp = 0, yy = 0, py = 0;

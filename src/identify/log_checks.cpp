@@ -334,6 +334,7 @@ constexpr Eigen::Index kScaleWindow = 11;
 constexpr double kSpikeFactor = 10;
 constexpr double kResolutionQuantile = 0.1;
 constexpr Eigen::Index kGlitchesInARow = 2;
+constexpr int kDespikePasses = 3;  // despike()'s, at most
 // A torque column's glitches are said when their squares (about their neighbours' median) are
 // this share of the column's about its mean, or more. The real arm's logs 12 and 13 hold
 // one-sample spikes of the actuators' torque estimate, 2-13 % of their columns' squares, which
@@ -413,12 +414,19 @@ std::vector<Eigen::Index> spikes(const Eigen::VectorXd& x, Eigen::VectorXd* medi
 }
 
 std::size_t despike(Eigen::Ref<Eigen::VectorXd> x, Eigen::Index& first, double& first_value, double& replaced_by) {
+  // Passes until none is found (at most kDespikePasses): a glitch hid a smaller one beside it by
+  // the local step it raised.
+  std::size_t count = 0;
   Eigen::VectorXd medians = Eigen::VectorXd::Zero(x.size());
-  const Eigen::VectorXd before = x;
-  const auto found = spikes(before, &medians);
-  for (Eigen::Index i : found) x[i] = medians[i];
-  if (!found.empty()) first = found.front(), first_value = before[first], replaced_by = medians[first];
-  return found.size();
+  for (int pass = 0; pass < kDespikePasses; ++pass) {
+    const Eigen::VectorXd before = x;
+    const auto found = spikes(before, &medians);
+    if (found.empty()) break;
+    for (Eigen::Index i : found) x[i] = medians[i];
+    if (count == 0) first = found.front(), first_value = before[first], replaced_by = medians[first];
+    count += found.size();
+  }
+  return count;
 }
 
 namespace {

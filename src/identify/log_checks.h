@@ -49,8 +49,9 @@ void check_units(const std::string& file, const std::vector<std::string>& q_colu
 // found. medians (sized as x), when given, receives the neighbours' median at each one found.
 std::vector<Eigen::Index> spikes(const Eigen::VectorXd& x, Eigen::VectorXd* medians = nullptr);
 
-// Replaces those samples by their neighbours' median (preprocess.despike); returns how many, and
-// for the first its index, its value and the median that replaced it.
+// Replaces those samples by their neighbours' median (preprocess.despike), pass after pass until
+// none is left (at most 3); returns how many, and for the first its index, its value and the
+// median that replaced it.
 std::size_t despike(Eigen::Ref<Eigen::VectorXd> x, Eigen::Index& first, double& first_value, double& replaced_by);
 
 // Indices of the rows to keep when stale rows are dropped (the first of each run of repeated q

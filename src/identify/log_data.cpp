@@ -15,8 +15,6 @@ namespace {
 
 // resample_dt may refine a log's own step (a 100 Hz log at 1 kHz is 10x), not invent it.
 constexpr double kMaxUpsampling = 100;
-// preprocess.despike's passes over a column, at most.
-constexpr int kDespikePasses = 3;
 
 std::size_t header_line(const CsvTable& table) { return table.lines.empty() ? 1 : table.lines.front() - 1; }
 
@@ -282,16 +280,7 @@ RawLog read_log(const LogSpec& spec, const PreprocessSpec& pre, int joints, int 
       for (Eigen::Index j = 0; j < x.cols(); ++j) {
         Eigen::Index first = 0;
         double value = 0, by = 0;
-        // Passes until none is found (at most kDespikePasses): a glitch hid a smaller one beside it
-        // by the local step it raised.
-        std::size_t count = despike(x.col(j), first, value, by);
-        for (int pass = 1; pass < kDespikePasses && count > 0;) {
-          Eigen::Index f = 0;
-          double v = 0, b = 0;
-          const std::size_t more = despike(x.col(j), f, v, b);
-          if (more == 0) break;
-          count += more, ++pass;
-        }
+        const std::size_t count = despike(x.col(j), first, value, by);
         if (count > 0)
           log.diagnostics.findings.push_back(spec.file + ":" + std::to_string(lines[static_cast<std::size_t>(first)]) +
                                              ": column \"" + names[static_cast<std::size_t>(j)] + "\": " +

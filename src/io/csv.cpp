@@ -214,26 +214,24 @@ void parse_row(const CsvTable& table, const std::string& line, std::size_t line_
   }
 }
 
-}  // namespace
-
-namespace {
-
-// The header's fields again (a logger restarted in append mode).
-bool repeats_header(const CsvTable& table, const std::string& line) {
+// A line's fields as a row has them (a trailing comma dropped); empty when a quote is left open.
+std::vector<std::string> row_fields(const CsvTable& table, const std::string& line) {
   bool unterminated = false;
   auto fields = split(line, unterminated);
+  if (unterminated) return {};
   drop_trailing_empty(fields, table.header.size());
-  return !unterminated && fields == table.header;
+  return fields;
 }
+
+// The header's fields again (a logger restarted in append mode).
+bool repeats_header(const CsvTable& table, const std::string& line) { return row_fields(table, line) == table.header; }
 
 // No selected cell a number, at least one a text that is not missing ("s", "rad"; a unit may be
 // empty, for a dimensionless column); the header's own names are no units row (refused as data,
 // at their line, as a restart).
 bool is_units_row(const CsvTable& table, const std::string& line) {
-  bool unterminated = false;
-  auto fields = split(line, unterminated);
-  drop_trailing_empty(fields, table.header.size());
-  if (unterminated || fields.size() != table.header.size()) return false;
+  const auto fields = row_fields(table, line);
+  if (fields.size() != table.header.size()) return false;
   bool any = false, header = true;
   for (std::size_t j = 0; j < fields.size(); ++j) {
     if (!table.read[j]) continue;
@@ -291,9 +289,7 @@ CsvTable parse_csv(const std::string& text_in, const std::string& source, const 
     // The file's end with no line break after it: the line a logger was writing when it stopped.
     const bool cut = in.unterminated();
     if (rules.units_row && table.rows() == 0 && table.units_line == 0 && is_units_row(table, line)) {
-      bool open_quote = false;
-      table.units = split(line, open_quote);
-      table.units.resize(table.header.size());
+      table.units = row_fields(table, line);
       table.units_line = line_number;
       continue;
     }

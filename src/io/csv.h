@@ -40,7 +40,9 @@ struct CsvTable {
 // How a log is read, beyond the rules above (the defaults read a trajectory or a reference,
 // which must be whole, strictly):
 // - last_line: the file's last line, when no line break ends it and it breaks a rule (too few
-//   fields, a field that is not a number), is a line a logger stopped while writing.
+//   fields, a field that is not a number), or its last field is shorter (sign aside) than on
+//   each of the 20 or more rows before (fixed-width printing), is a line a logger stopped while
+//   writing.
 //   LastLine::drop_cut drops it with a note in `warnings`; refuse refuses it as any other line,
 //   saying that the file looks cut short.
 // - lines, when not {0, 0}: the file's lines [first, last] (1-based) whose data rows are read; the
@@ -48,8 +50,9 @@ struct CsvTable {
 //   file's first line that is neither blank nor a comment, wherever the range starts.
 // - missing_as_nan: an empty cell, or nan / NA / null (any case), of a selected column is read
 //   as a quiet NaN, for the caller to judge (a sensor not yet started); infinities stay refused.
-// - units_row: a first data row whose selected cells are none of them numbers, and not empty
-//   ("s", "rad", "N m": a logger's units line), is kept in `units` and not read as data.
+// - units_row: a first data row whose selected cells are none of them numbers, at least one a
+//   text ("s", "rad", "N m": a logger's units line; a unit may be empty) and not the header's
+//   names, is kept in `units` and not read as data.
 enum class LastLine { refuse, drop_cut };
 using LineRange = std::pair<std::size_t, std::size_t>;
 struct CsvRules {
