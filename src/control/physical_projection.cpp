@@ -21,15 +21,23 @@ namespace {
 // integrator's tolerances, far above rounding.
 constexpr double kQpTolerance = 1e-10;
 
-// project(): rounds of cuts, and the cuts' target above a floor, relative to the body's nominal
-// scale. A cut from an eigenvector misses by the second order of the rotation the projection
-// causes: after an integration step one or two rounds suffice; bodies shrunk to 2-9 % of their
-// size take up to 7 (test ChainPhysicalProjection.ProjectsOntoTheNearestPhysicalPoint prints it). The
-// target, a millionth of the scale above the floor, moves the floor (0.1 of the scale) by nothing
-// that matters; a box's cut is as far inside its reach, a millionth of delta: on the plane
-// itself, the multipliers' tolerance (relative to the largest violation) could leave it unmet by
-// more than the box's trigger.
+// project(): rounds of cuts, and the cuts' targets above their floors, relative to the nominal
+// scale. A cut from a body's eigenvector misses by the second order of the rotation the
+// projection causes, so a body's cut aims kBodySlack above its floor: a thousandth of the
+// nominal scale, a hundredth of the floor at the default margin (0.1), which absorbs that miss
+// where the rounds would otherwise creep onto the floor from outside, a round per factor of
+// the miss: at a millionth, as the armatures' and boxes' cuts, the open-loop ramp of
+// `bench --benchmark_filter=runtime_step_chain_7joint` took 5.6 rounds a sample and fell back
+// 37 times in 5000; at a thousandth 2.5 rounds and no fallback (docs/runtime.md). The point is
+// then the nearest of a set between {lambda_min >= floor} and {lambda_min >= floor + slack}:
+// in the first (the rounds end there), and no farther than the second's nearest point. Bodies
+// shrunk to 2-9 % of their size take up to 7 rounds (test
+// ChainPhysicalProjection.ProjectsOntoTheNearestPhysicalPoint prints it). An armature's cut is
+// exact (linear), a millionth above its floor; a box's cut is as far inside its reach, a
+// millionth of delta: on the plane itself, the multipliers' tolerance (relative to the largest
+// violation) could leave it unmet by more than the box's trigger.
 constexpr int kCutRounds = 12;
+constexpr double kBodySlack = 1e-3;
 constexpr double kCutSlack = 1e-6;
 // The bound on one project()'s QP work: solves with the passive set, each refactoring from its
 // first change. The UR5 slow ramp of `bench --benchmark_filter=runtime_worst` stays within it
@@ -129,7 +137,7 @@ double worst(const Eigen::VectorXd& pi, int n, const Eigen::VectorXd& floor, con
 void BoundQp::reserve(int capacity) {
   M.setZero(capacity, capacity);
   L.setZero(capacity, capacity);
-  for (auto* v : {&b, &l, &s, &rhs, &g}) v->setZero(capacity);
+  for (auto* v : {&b, &l, &s, &rhs, &g, &inverse_}) v->setZero(capacity);
   passive.assign(static_cast<std::size_t>(capacity), 0);
   excluded.assign(static_cast<std::size_t>(capacity), 0);
   index.assign(static_cast<std::size_t>(capacity), 0);
@@ -165,7 +173,7 @@ void BoundQp::factor() {
     for (int j = 0; j < m; ++j) {
       double v = M(a, index[static_cast<std::size_t>(j)]);
       for (int c = 0; c < j; ++c) v -= L(m, c) * L(j, c);
-      L(m, j) = v / L(j, j);
+      L(m, j) = v * inverse_[j];
       pivot -= L(m, j) * L(m, j);
     }
     if (!(pivot > kDependent * M(a, a))) {
@@ -176,6 +184,7 @@ void BoundQp::factor() {
       pivot = kDependent * M(a, a);
     }
     L(m, m) = std::sqrt(pivot);
+    inverse_[m] = 1 / L(m, m);
     index[static_cast<std::size_t>(m++)] = a;
   }
   np_ = valid_ = m;
@@ -190,11 +199,11 @@ void BoundQp::solve_passive(int k) {
   for (int i = 0; i < m; ++i) {  // L y = -b_P, then L^T s = y
     rhs[i] = -b[index[static_cast<std::size_t>(i)]];
     for (int c = 0; c < i; ++c) rhs[i] -= L(i, c) * rhs[c];
-    rhs[i] /= L(i, i);
+    rhs[i] *= inverse_[i];
   }
   for (int i = m - 1; i >= 0; --i) {
     for (int c = i + 1; c < m; ++c) rhs[i] -= L(c, i) * rhs[c];
-    rhs[i] /= L(i, i);
+    rhs[i] *= inverse_[i];
     s[index[static_cast<std::size_t>(i)]] = rhs[i];
   }
 }
@@ -210,11 +219,12 @@ bool BoundQp::admit(int t) {
   for (int i = 0; i < m; ++i) {  // y = L^-1 M_Pt: the new row of L if t is independent
     double v = M(t, index[static_cast<std::size_t>(i)]);
     for (int c = 0; c < i; ++c) v -= L(m, c) * L(i, c);
-    L(m, i) = v / L(i, i);
+    L(m, i) = v * inverse_[i];
     pivot -= L(m, i) * L(m, i);
   }
   if (pivot > kDependent * M(t, t)) {
     L(m, m) = std::sqrt(pivot);
+    inverse_[m] = 1 / L(m, m);
     append(t);
     valid_ = np_;
     return true;
@@ -222,7 +232,7 @@ bool BoundQp::admit(int t) {
   for (int i = m - 1; i >= 0; --i) {  // alpha = L^-T y
     rhs[i] = L(m, i);
     for (int c = i + 1; c < m; ++c) rhs[i] -= L(c, i) * rhs[c];
-    rhs[i] /= L(i, i);
+    rhs[i] *= inverse_[i];
   }
   double tau = std::numeric_limits<double>::infinity();
   int leaving = -1;
@@ -249,13 +259,23 @@ int BoundQp::solve(int k, double tol, bool warm, int budget) {
   // Every constraint violated at the start starts free with the multipliers already positive
   // (Lawson and Hanson add one at a time): for the mostly orthogonal normals here that is the
   // answer after one factorization. Those at 0 whose solve is negative leave at the first step.
-  np_ = valid_ = 0;
+  // A warm start keeps the last solve's passive set in L's order, less those now at 0: L's rows
+  // before the first one dropped stay current (M's rows of those constraints are unchanged).
+  int kept = 0, valid = warm ? std::min(valid_, np_) : 0;
   for (int a = 0; a < k; ++a) {
     if (!warm) l[a] = 0;
     excluded[static_cast<std::size_t>(a)] = 0;
     passive[static_cast<std::size_t>(a)] = 0;
-    if (warm ? l[a] > 0 : b[a] < -tol) append(a);
   }
+  for (int i = 0; warm && i < np_; ++i) {
+    const int a = index[static_cast<std::size_t>(i)];
+    if (a < k && l[a] > 0) index[static_cast<std::size_t>(kept++)] = a, passive[static_cast<std::size_t>(a)] = 1;
+    else valid = std::min(valid, i);
+  }
+  np_ = kept;
+  valid_ = std::min(valid, kept);
+  for (int a = 0; a < k; ++a)
+    if (!passive[static_cast<std::size_t>(a)] && (warm ? l[a] > 0 : b[a] < -tol)) append(a);
   if (warm) {  // a round's new cuts (at 0), violated at the last round's multipliers
     g.head(k).noalias() = M.topLeftCorner(k, k) * l.head(k);
     g.head(k) += b.head(k);
@@ -321,6 +341,8 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
     throw std::logic_error("ChainPhysicalProjection: sizes do not match");
   const FiberBasis f = fiber_basis(K);
   G_ = f.pinv * gamma.asDiagonal();
+  K_sparse_ = K_.sparseView();
+  G_sparse_ = G_.sparseView();
   gamma_pinv_t_ = gamma.asDiagonal() * f.pinv.transpose();
   const Eigen::MatrixXd range = G_ * f.pinv.transpose();
   const double c = p > 0 ? range.trace() / static_cast<double>(p) : 0.0;
@@ -345,13 +367,13 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
 }
 
 void ChainPhysicalProjection::base(const double* pi, Eigen::VectorXd& theta) const {
-  theta.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  theta.noalias() = K_sparse_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
 }
 
 void ChainPhysicalProjection::rate(const Eigen::VectorXd& theta, const Eigen::VectorXd& d,
                                    double* dpi) const {
   Eigen::Map<Eigen::VectorXd> out(dpi, K_.cols());
-  out.noalias() = G_ * d;  // the unconstrained update: K out = Gamma d
+  out.noalias() = G_sparse_ * d;  // the unconstrained update: K out = Gamma d
   // eq. (16)'s box: the outward rate of theta_j scaled by 1 - overshoot / delta. The normals
   // -+k_j are Gamma_pi-orthogonal (k_i^T Gamma_pi k_j = Gamma_ij), so each acting box's
   // correction is its own: along Gamma_pi k_j = G's column j, changing theta_j alone.
@@ -372,7 +394,7 @@ bool ChainPhysicalProjection::admissible(const double* pi, double tol) {
       return false;
   for (int j = 0; j < n_; ++j)
     if (scale_[n_ + j] > 0 && pi[10 * n_ + j] < floor_[n_ + j] - tol * scale_[n_ + j]) return false;
-  theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  theta_.noalias() = K_sparse_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
   for (Eigen::Index j = 0; j < theta_.size(); ++j)
     if (theta_[j] < lower_[j] - delta_[j] * (1 + tol) || theta_[j] > upper_[j] + delta_[j] * (1 + tol)) return false;
   return true;
@@ -404,9 +426,8 @@ bool ChainPhysicalProjection::push_cut(int k, int support, int width, double tar
 bool ChainPhysicalProjection::push_body_cut(int k, int c, const Eigen::Vector4d& v) {
   double g[10];
   pseudo_inertia_form_gradient(v, g);
-  cut_normal_.col(k).setZero();
-  for (int i = 0; i < 10; ++i) cut_normal_(10 * c + i, k) = g[i];
-  return push_cut(k, 10 * c, 10, floor_[c] + kCutSlack * scale_[c]);
+  for (int i = 0; i < 10; ++i) cut_normal_(10 * c + i, k) = g[i];  // the rest of the column is never read
+  return push_cut(k, 10 * c, 10, floor_[c] + kBodySlack * scale_[c]);
 }
 
 int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box, bool theta_known) {
@@ -421,14 +442,13 @@ int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box, bool th
   for (int j = 0; j < n_ && k < capacity; ++j) {
     const int c = n_ + j, at = 10 * n_ + j;
     if (!(scale_[c] > 0) || pi[at] >= floor_[c] - kTrigger * scale_[c]) continue;
-    cut_normal_.col(k).setZero();
     cut_normal_(at, k) = 1.0;
     k += push_cut(k, at, 1, floor_[c] + kCutSlack * scale_[c]);
   }
   // The box only after a cut or with one: eq. (16) in the right-hand side keeps it, to the
   // integrator's rounding, which alone must not restart the integration at every step.
   if (!box && k == entry) return k;
-  if (!theta_known) theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  if (!theta_known) theta_.noalias() = K_sparse_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
   for (Eigen::Index j = 0; j < theta_.size() && k < capacity; ++j) {
     const double reach = kBoxTolerance * delta_[j];
     const bool up = theta_[j] > upper_[j] + delta_[j] + reach, down = theta_[j] < lower_[j] - delta_[j] - reach;
@@ -448,7 +468,8 @@ void ChainPhysicalProjection::push_box_cut(int k, int code) {
   const int j = code / 2;
   const bool up = code % 2 == 1;
   const double sign = up ? -1.0 : 1.0;
-  cut_normal_.col(k) = sign * K_.row(j).transpose();
+  // Its normal -+k_j is not stored: a box cut is read through theta (its level) and through its
+  // Gamma_pi n (its products with the sparse cuts' normals).
   cut_gnormal_.col(k) = sign * G_.col(j);
   // Inside by the cuts' slack, not on the plane: the QP leaves a cut unmet by up to its tolerance
   // times sqrt(gamma_j) x the largest violation, within this slack unless that violation is 1e4
@@ -560,7 +581,7 @@ bool ChainPhysicalProjection::in_set(const double* pi) {
     if (scale_[c] > 0 && !clear_of(pi + 10 * c, floor_[c])) return false;
   for (int j = 0; j < n_; ++j)
     if (scale_[n_ + j] > 0 && pi[10 * n_ + j] < floor_[n_ + j] - kTrigger * scale_[n_ + j]) return false;
-  theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  theta_.noalias() = K_sparse_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
   for (Eigen::Index j = 0; j < theta_.size(); ++j) {
     const double reach = delta_[j] * (1 + kBoxTolerance);
     if (gamma_[j] > 0 && (theta_[j] > upper_[j] + reach || theta_[j] < lower_[j] - reach)) return false;

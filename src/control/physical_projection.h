@@ -20,6 +20,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <memory>
 #include <vector>
 
@@ -42,8 +43,10 @@ struct ProjectionWork {
 // M may be singular (cuts whose normals are dependent): a constraint dependent on the passive
 // set enters by a step along M's null space that frees one of them, and a round that does not
 // lower the objective ends the solve (degenerate cycling). warm: start from l (>= 0; the passive
-// set where l > 0 and the constraints violated there), else from 0 (the constraints violated
-// at 0). Stops after `budget` factorizations; returns how many it used.
+// set where l > 0 and the constraints violated there), keeping the factor of the last solve's
+// passive set, whose rows of M must be unchanged since (project()'s rounds only add cuts); else
+// from 0 (the constraints violated at 0). Stops after `budget` factorizations; returns how many
+// it used.
 struct BoundQp {
   Eigen::MatrixXd M, L;
   Eigen::VectorXd b, l, s, rhs, g;
@@ -55,6 +58,9 @@ struct BoundQp {
  private:
   int np_ = 0, valid_ = 0;  // the passive set index[0, np_), in L's order; L's current rows
   int used_ = 0;
+  // 1 / L's diagonal: the solves' divisions, each on the path of every later entry, become
+  // products.
+  Eigen::VectorXd inverse_;
   void remove(int a);
   void append(int a);
   void factor();
@@ -118,11 +124,17 @@ class ChainPhysicalProjection {
 
  private:
   Eigen::MatrixXd K_, G_, gamma_pi_;  // G = Gamma_pi K^T = K+ Gamma
+  // K and G without their zeros, for the products with a vector (K pi, G d) at every sample: a
+  // chain's K holds a column of the identity per independent parameter and few combinations
+  // (107 nonzeros of 3696 for the 7-joint arm, K+ 506), where the dense products were a sixth
+  // of a step.
+  Eigen::SparseMatrix<double, Eigen::RowMajor> K_sparse_, G_sparse_;
   Eigen::VectorXd lower_, upper_, delta_, gamma_;
   Eigen::VectorXd floor_, scale_;  // per body then per armature
   int n_ = 0;
   Eigen::VectorXd theta_;  // scratch
-  // project()'s cuts, up to capacity: normals, Gamma_pi times them, targets, supports.
+  // project()'s cuts, up to capacity: normals (only their support, a body's 10 parameters or an
+  // armature, is written: a box cut has none stored), Gamma_pi times them, targets, supports.
   Eigen::MatrixXd cut_normal_, cut_gnormal_;
   Eigen::VectorXd cut_target_, cut_metric_, origin_;
   Eigen::VectorXd cut_level_;  // n . origin - target
