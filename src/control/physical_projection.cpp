@@ -31,7 +31,7 @@ constexpr double kQpTolerance = 1e-10;
 // 37 times in 5000; at a thousandth 2.5 rounds and no fallback (docs/runtime.md). The point is
 // then the nearest of a set between {lambda_min >= floor} and {lambda_min >= floor + slack}:
 // in the first (the rounds end there), and no farther than the second's nearest point. Bodies
-// shrunk to 2-9 % of their size take up to 7 rounds (test
+// shrunk to 2-9 % of their size take up to 3 rounds (test
 // ChainPhysicalProjection.ProjectsOntoTheNearestPhysicalPoint prints it). An armature's cut is
 // exact (linear), a millionth above its floor; a box's cut is as far inside its reach, a
 // millionth of delta: on the plane itself, the multipliers' tolerance (relative to the largest

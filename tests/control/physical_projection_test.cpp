@@ -302,6 +302,9 @@ TEST(ChainPhysicalProjection, ProjectsOntoTheNearestPhysicalPoint) {
   const int n = static_cast<int>(arm.nominal.size() / 11);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0, 1);
+  // Points of C_s (docs/theory.md: C with the bodies' floors raised by their cuts' target, a
+  // thousandth of their scale): every body 0.5 to 1.5 times its nominal one, the floors at the
+  // design margin's 0.1 of it.
   std::vector<Eigen::VectorXd> inside;
   for (int k = 0; k < 40; ++k) {
     Eigen::VectorXd y = arm.nominal;
