@@ -135,6 +135,7 @@ double worst(const Eigen::VectorXd& pi, int n, const Eigen::VectorXd& floor, con
 }  // namespace
 
 void BoundQp::reserve(int capacity) {
+  np_ = valid_ = used_ = 0;  // no factor to keep for a warm solve
   M.setZero(capacity, capacity);
   L.setZero(capacity, capacity);
   for (auto* v : {&b, &l, &s, &rhs, &g, &inverse_}) v->setZero(capacity);
@@ -462,8 +463,8 @@ int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box, bool th
   return k;
 }
 
-// The box's plane code = 2 j + (1 for the upper bound) in slot k: normal -+k_j (inward), Gamma_pi
-// times it -+G's column j.
+// The box's plane code = 2 j + (1 for the upper bound) in slot k: normal -+k_j (inward, not
+// stored), Gamma_pi times it -+G's column j.
 void ChainPhysicalProjection::push_box_cut(int k, int code) {
   const int j = code / 2;
   const bool up = code % 2 == 1;
@@ -479,7 +480,7 @@ void ChainPhysicalProjection::push_box_cut(int k, int code) {
   cut_metric_[k] = gamma_[j];
   cut_theta_.col(k).setZero();
   cut_theta_(j, k) = sign * gamma_[j];  // K G = Gamma
-  cut_support_[static_cast<std::size_t>(k)] = -1;  // dense
+  cut_support_[static_cast<std::size_t>(k)] = -1;  // no sparse support: read through theta
   cut_box_[static_cast<std::size_t>(k)] = code;
 }
 

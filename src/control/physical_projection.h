@@ -13,8 +13,10 @@
 //     Gamma_pi-orthogonal);
 //   per body lambda_min(J_i(pi_hat)) >= floor_i and per joint armature_i >= floor, floor = margin
 //     x the smaller of the nominal and the initial value, by project() after each integration
-//     step (or sample): the projection onto this convex set in the Gamma_pi^-1 metric, so the
-//     Lyapunov function's parameter term never grows (theory.md derives it). In the rate, these
+//     step (or sample): in the Gamma_pi^-1 metric, the projection onto a convex set between
+//     this one and C_s, the same with each body's floor raised by a thousandth of its scale, so
+//     that the Lyapunov function's parameter term never grows for true parameters in C_s
+//     (theory.md derives it). In the rate, these
 //     constraints made the ODE stiff for slender links (a smallest eigenvalue 1e-5 of the others).
 // Nothing allocates after construction; one object per controller (it holds scratch).
 #pragma once
@@ -31,7 +33,7 @@ namespace mrac {
 // What a controller's physically consistent projection did over a run (or since a runtime's
 // construction): the project() calls that moved the estimate, their cutting-plane rounds and
 // QP passive-set solves in all, the most rounds of one, and those that ran out of the work bound
-// and ended by bisection (in the set, not at its nearest point).
+// and ended by bisection (in the set, not at the projection onto the cuts).
 struct ProjectionWork {
   long projections = 0, rounds = 0, solves = 0, fallbacks = 0;
   int most_rounds = 0;
@@ -82,22 +84,24 @@ class ChainPhysicalProjection {
   // theta = K pi_hat: Gamma_pi K^T d with eq. (16)'s box on every theta_j, so that K dpi is the
   // base-parameter law's projected update exactly. Bodies and armatures are kept by project().
   void rate(const Eigen::VectorXd& theta, const Eigen::VectorXd& d, double* dpi) const;
-  // Moves pi (11 n, in place) to the nearest point, in the Gamma_pi^-1 metric, of the set where
-  // every body's lambda_min and every armature is at or above its floor and K pi is within
-  // [a - delta, b + delta]; false (pi unchanged) when pi is in it already. The set is convex
-  // and met by cutting planes: each round adds the half-spaces v^T J_i v >= floor_i of the
-  // eigenvectors v of the bodies below their floors (robot/pseudo_inertia.h), and pi is the
-  // projection of the original point onto all cuts so far (the multipliers' QP, BoundQp). Each
-  // cut contains the set, so for every pi* in it (the true parameters, in particular) the
-  // distance (pi - pi*)^T Gamma_pi^-1 (pi - pi*) never grows: the step of Moreau's catching-up
-  // scheme for the projected law (docs/theory.md). true when pi moved.
+  // Moves pi (11 n, in place) into the set C where every body's lambda_min and every armature
+  // is at or above its floor and K pi is within [a - delta, b + delta]; false (pi unchanged)
+  // when pi is in it already. The set is convex and met by cutting planes: each round adds the
+  // half-spaces v^T J_i v >= floor_i + 1e-3 scale_i of the eigenvectors v of the bodies below
+  // their floors (robot/pseudo_inertia.h), and pi is the projection, in the Gamma_pi^-1 metric,
+  // of the original point onto all cuts so far (the multipliers' QP, BoundQp); the rounds end
+  // when it is in C. Each cut contains C_s (C with the bodies' floors raised by 1e-3 of their
+  // scale), so the result is no farther than C_s's nearest point, and for every pi* in C_s (the
+  // true parameters, when each true body's lambda_min is at least (margin + 1e-3) x its scale)
+  // the distance (pi - pi*)^T Gamma_pi^-1 (pi - pi*) never grows: the step of Moreau's
+  // catching-up scheme for the projected law (docs/theory.md). true when pi moved.
   // box false: the box is checked only once a body or an armature is cut (the continuous law's
   // rate keeps it, to the integrator's rounding); true: always (an Euler step can leave it).
   // The work is bounded, for a real-time loop: at most kCutRounds (12) rounds and
   // kFactorizations (96) passive-set solves of the multipliers' QP. When they run out before pi is
   // in the set, and `inside` (11 n, a point of the set: the last sample's estimate) is given, pi
   // becomes the point of the segment from inside to pi nearest pi that is in the set (bisection:
-  // in the set, not the nearest point; last_fallback() tells).
+  // in the set, not the projection onto the cuts; last_fallback() tells).
   bool project(double* pi, bool box = false, const double* inside = nullptr);
   // Every project() that moved pi since construction (counters only: no allocation).
   const ProjectionWork& work() const { return work_; }

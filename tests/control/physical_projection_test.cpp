@@ -131,6 +131,28 @@ TEST(BoundQp, WarmStartsSatisfyTheOptimalityConditions) {
   EXPECT_GT(warm_solves, 100);
 }
 
+// A warm solve keeps the last solve's factor (project()'s rounds only add cuts); reserve() starts
+// a new problem, whose warm solve must not reuse it: the same multipliers as a fresh object's.
+TEST(BoundQp, AWarmSolveAfterReserveFactorsAfresh) {
+  const auto warm = [](BoundQp& qp) {
+    qp.M.topLeftCorner(2, 2) << 2, 0.5, 0.5, 1;
+    qp.b.head(2) << -1, -1;
+    qp.l.head(2) << 1, 1;
+    qp.solve(2, 1e-12, true);
+    return Eigen::Vector2d(qp.l[0], qp.l[1]);
+  };
+  BoundQp fresh, reused;
+  fresh.reserve(4);
+  reused.reserve(4);
+  reused.M.topLeftCorner(2, 2) = Eigen::Matrix2d::Identity();
+  reused.b.head(2) << -1, -1;
+  reused.solve(2, 1e-12);  // a factor of another M, both constraints passive
+  reused.reserve(4);
+  const Eigen::Vector2d expected(2.0 / 7, 6.0 / 7);  // M l = -b: 2 l0 + l1 / 2 = 1, l0 / 2 + l1 = 1
+  EXPECT_LE((warm(fresh) - expected).norm(), 1e-14);
+  EXPECT_LE((warm(reused) - expected).norm(), 1e-14);
+}
+
 // A passive set the ridge cannot keep regular (an indefinite matrix, as duplicated or
 // mis-scaled cuts make): no multiplier at all rather than infinite ones (a UR10e's hybrid run went
 // from such a solve to NaN estimates).
@@ -393,7 +415,8 @@ TEST(ChainPhysicalProjection, RunningOutOfWorkKeepsThePointInTheSetByBisection) 
 // largest violation), so a cut on the reach's plane itself was left unmet: the result stayed
 // beyond the reach (here within the trigger; beyond it, the rounds ended outside the set and fell
 // back to bisection, on samples of bench runtime_step_chain_7joint). The box's cut
-// lies inside its reach by the bodies' slack, 1e-6 of delta, which the QP does meet.
+// lies inside its reach by 1e-6 of delta (the armatures' slack; a body's is 1e-3 of its scale),
+// which the QP does meet.
 TEST(ChainPhysicalProjection, ABoxBeyondItsReachByAHairEndsInsideWithoutTheFallback) {
   Ur5 arm;
   const MracSpec& spec = arm.design.controller.mrac;
