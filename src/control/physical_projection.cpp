@@ -22,16 +22,14 @@ namespace {
 constexpr double kQpTolerance = 1e-10;
 
 // project(): rounds of cuts, and the cuts' targets above their floors, relative to the nominal
-// scale. A cut from a body's eigenvector misses by the second order of the rotation the
-// projection causes, so a body's cut aims kBodySlack above its floor: a thousandth of the
-// nominal scale, a hundredth of the floor at the default margin (0.1), which absorbs that miss
-// where the rounds would otherwise creep onto the floor from outside, a round per factor of
-// the miss: at a millionth, as the armatures' and boxes' cuts, the open-loop ramp of
-// `bench --benchmark_filter=runtime_step_chain_7joint` took 5.6 rounds a sample and fell back
-// 37 times in 5000; at a thousandth 2.5 rounds and no fallback (docs/runtime.md). The point is
-// then the nearest of a set between {lambda_min >= floor} and {lambda_min >= floor + slack}:
-// in the first (the rounds end there), and no farther than the second's nearest point. Bodies
-// shrunk to 2-9 % of their size take up to 3 rounds (test
+// scale. A cut along a body's eigenvector misses by the second order of the rotation the
+// projection causes; aimed a millionth above the floor, the rounds crept onto it from outside
+// (5.6 a sample and 37 fallbacks in 5000 on the open-loop ramp of test
+// Runtime.ASevenJointEstimateIsPhysicalAfterEverySampleOfAnOpenLoopRampWithoutFallingBack), so a
+// body's cut aims a thousandth above (2.5 rounds, none): the floor moves by 1 % of itself at the
+// default margin, and the result is in the set and no farther than the nearest point of the set
+// with that raised floor (docs/theory.md, "A body's cuts aim a thousandth"). Bodies shrunk to
+// 2-9 % of their size take up to 3 rounds (test
 // ChainPhysicalProjection.ProjectsOntoTheNearestPhysicalPoint prints it). An armature's cut is
 // exact (linear), a millionth above its floor; a box's cut is as far inside its reach, a
 // millionth of delta: on the plane itself, the multipliers' tolerance (relative to the largest
@@ -463,14 +461,13 @@ int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box, bool th
   return k;
 }
 
-// The box's plane code = 2 j + (1 for the upper bound) in slot k: normal -+k_j (inward, not
-// stored), Gamma_pi times it -+G's column j.
+// The box's plane code = 2 j + (1 for the upper bound) in slot k: normal -+k_j (inward), Gamma_pi
+// times it -+G's column j. The normal is not stored: a box cut is read through theta (its level)
+// and through its Gamma_pi n (its products with the other cuts' normals).
 void ChainPhysicalProjection::push_box_cut(int k, int code) {
   const int j = code / 2;
   const bool up = code % 2 == 1;
   const double sign = up ? -1.0 : 1.0;
-  // Its normal -+k_j is not stored: a box cut is read through theta (its level) and through its
-  // Gamma_pi n (its products with the sparse cuts' normals).
   cut_gnormal_.col(k) = sign * G_.col(j);
   // Inside by the cuts' slack, not on the plane: the QP leaves a cut unmet by up to its tolerance
   // times sqrt(gamma_j) x the largest violation, within this slack unless that violation is 1e4

@@ -147,6 +147,62 @@ TEST(Runtime, GivesTheTorquesOfSimulateOnSerialChains) {
   expect_same_torques(sampled_chain(Json::parse(paper_run_on_chain(true, false, 10.0)), 10.0), "paper_on_chain", "zoh");
 }
 
+// A chain's design at 1 kHz (ZOH) in the runtime, with an independent projection object that
+// checks, after every step, that the runtime's estimate (the state's last 11 n values) is in the
+// physical set: admissible, and left alone by a projection.
+struct PhysicalRun {
+  RuntimeParameters parameters;
+  MracRuntime runtime;
+  std::unique_ptr<RobotModel> model;
+  std::unique_ptr<ChainPhysicalProjection> check;
+  std::vector<double> state;
+  std::vector<double> u;
+  int outside = 0, moved = 0;
+
+  static RuntimeParameters load(const std::string& design, const std::string& urdf) {
+    Json j = Json::parse(read_text(source_path("data/examples/arms/" + design)));
+    j["robot"]["urdf"]["file"] = source_path("data/examples/arms/" + urdf);
+    Design d = parse_design(j.dump(), design);
+    d.scenario.sampling_period = 1e-3;
+    d.scenario.discretization = Discretization::zoh;
+    return runtime_parameters(d);
+  }
+  PhysicalRun(const std::string& design, const std::string& urdf)
+      : parameters(load(design, urdf)), runtime(parameters), model(make_runtime_model(parameters)),
+        state(static_cast<std::size_t>(runtime.state_size())), u(static_cast<std::size_t>(runtime.dof())) {
+    EXPECT_TRUE(parameters.mrac.projection.physically_consistent);
+    const auto& chain = dynamic_cast<const ChainRobotModel&>(*model);
+    runtime.save_state(state.data());
+    const Eigen::VectorXd pi_hat0 = estimate();
+    check = std::make_unique<ChainPhysicalProjection>(chain.base().K, chain.chain().standard_parameters(), pi_hat0,
+                                                      parameters.mrac.gamma, parameters.mrac.projection,
+                                                      parameters.mrac.projection.consistency_margin);
+    EXPECT_TRUE(check->admissible(pi_hat0.data(), 1e-9));  // the 7-joint lift's armatures of 0 are at -3e-17
+  }
+  Eigen::VectorXd estimate() const {
+    const int m = 11 * runtime.dof();
+    return Eigen::Map<const Eigen::VectorXd>(state.data() + state.size() - m, m);
+  }
+  void step(int k, const std::vector<double>& q, const std::vector<double>& r) {
+    ASSERT_TRUE(runtime.step(q.data(), r.data(), u.data()));
+    runtime.save_state(state.data());
+    Eigen::VectorXd p = estimate();
+    if (!check->admissible(p.data(), 1e-9)) ++outside, ADD_FAILURE() << "sample " << k << ": the estimate left the set";
+    moved += check->project(p.data(), true);  // a point of the set is left alone; else it moves
+  }
+  void expect_physical_throughout(int samples) const {
+    EXPECT_EQ(outside, 0);
+    EXPECT_EQ(moved, 0);
+    EXPECT_EQ(runtime.projection_fallbacks(), 0) << "the run fits in the work bound (test of the fallback: "
+                                                    "ChainPhysicalProjection.RunningOutOfWork...)";
+    const ProjectionWork w = runtime.projection_work();
+    EXPECT_GT(w.projections, 0);
+    EXPECT_LE(w.projections, samples);  // at most one a sample
+    EXPECT_GE(w.rounds, w.projections);
+    EXPECT_LE(w.most_rounds, 12);
+  }
+};
+
 // The invariant the projection promises: after every sample the estimate is physical and within
 // the box's reach, here over the slow ramp of `bench --benchmark_filter=runtime_worst` on the
 // UR5-like arm, where the projection works hardest (up to 12 rounds). Checked by an independent
@@ -155,43 +211,34 @@ TEST(Runtime, GivesTheTorquesOfSimulateOnSerialChains) {
 // of project()'s. Before the QP took dependent cuts in, 5 of these 600 samples ended outside
 // (the QP cycled or stopped short) and one took 9 ms.
 TEST(Runtime, AChainsEstimateIsPhysicalAfterEverySampleOfASlowRamp) {
-  Json ur5 = Json::parse(read_text(source_path("data/examples/arms/ur5_mrac.json")));
-  ur5["robot"]["urdf"]["file"] = source_path("data/examples/arms/ur5_like.urdf");
-  Design d = parse_design(ur5.dump(), "ur5_mrac.json");
-  d.scenario.sampling_period = 1e-3;
-  d.scenario.discretization = Discretization::zoh;
-  const RuntimeParameters parameters = runtime_parameters(d);
-  ASSERT_TRUE(parameters.mrac.projection.physically_consistent);
-  MracRuntime runtime(parameters);
-  const std::unique_ptr<RobotModel> model = make_runtime_model(parameters);
-  const auto& chain = dynamic_cast<const ChainRobotModel&>(*model);
-  const int n = runtime.dof(), m = 11 * n;
-  std::vector<double> state(static_cast<std::size_t>(runtime.state_size()));
-  runtime.save_state(state.data());
-  const Eigen::VectorXd pi_hat0 = Eigen::Map<const Eigen::VectorXd>(state.data() + state.size() - m, m);
-  ChainPhysicalProjection check(chain.base().K, chain.chain().standard_parameters(), pi_hat0, parameters.mrac.gamma,
-                                parameters.mrac.projection, parameters.mrac.projection.consistency_margin);
-  ASSERT_TRUE(check.admissible(pi_hat0.data()));
-  std::vector<double> q(static_cast<std::size_t>(n)), r(static_cast<std::size_t>(n), 0.3), u(static_cast<std::size_t>(n));
-  int outside = 0, moved = 0;
+  PhysicalRun run("ur5_mrac.json", "ur5_like.urdf");
+  const int n = run.runtime.dof();
+  std::vector<double> q(static_cast<std::size_t>(n)), r(static_cast<std::size_t>(n), 0.3);
   for (int k = 0; k < 600; ++k) {
     for (double& x : q) x = 0.3 * (1 - std::exp(-0.005 * k));
-    ASSERT_TRUE(runtime.step(q.data(), r.data(), u.data()));
-    runtime.save_state(state.data());
-    const double* pi = state.data() + state.size() - m;
-    if (!check.admissible(pi, 1e-9)) ++outside, ADD_FAILURE() << "sample " << k << ": the estimate left the set";
-    Eigen::VectorXd p = Eigen::Map<const Eigen::VectorXd>(pi, m);
-    moved += check.project(p.data(), true);  // a point of the set is left alone; else it moves
+    run.step(k, q, r);
   }
-  EXPECT_EQ(outside, 0);
-  EXPECT_EQ(moved, 0);
-  EXPECT_EQ(runtime.projection_fallbacks(), 0) << "the ramp fits in the work bound (test of the fallback: "
-                                                  "ChainPhysicalProjection.RunningOutOfWork...)";
-  const ProjectionWork w = runtime.projection_work();
-  EXPECT_GT(w.projections, 0);
-  EXPECT_LE(w.projections, 600);  // at most one a sample
-  EXPECT_GE(w.rounds, w.projections);
-  EXPECT_LE(w.most_rounds, 12);
+  run.expect_physical_throughout(600);
+}
+
+// The stress case of `bench --benchmark_filter=runtime_step_chain_7joint`: an open-loop ramp,
+// where nothing converges and the adaptation pushes the estimate against its bounds at every
+// sample. With the bodies' cuts a millionth of their scale above their floors it took 5.6 rounds
+// a sample and 37 of the 5000 ran out of work and fell back to bisection; a thousandth above
+// (docs/theory.md, "A body's cuts aim a thousandth") 2.5 and none. 4 rounds a sample on average
+// leaves room for another compiler's rounding of this chaotic run and fails the millionth.
+TEST(Runtime, ASevenJointEstimateIsPhysicalAfterEverySampleOfAnOpenLoopRampWithoutFallingBack) {
+  PhysicalRun run("iiwa7_mrac.json", "iiwa7_like.urdf");
+  const int n = run.runtime.dof();
+  std::vector<double> q(static_cast<std::size_t>(n)), r(static_cast<std::size_t>(n), 1.0);
+  for (int k = 0; k < 5000; ++k) {
+    const double t = 1e-3 * k;
+    for (int i = 0; i < n; ++i) q[static_cast<std::size_t>(i)] = (i % 2 ? 0.1 * std::sin(t) : 1 - std::exp(-t)) / (i + 1);
+    run.step(k, q, r);
+  }
+  run.expect_physical_throughout(5000);
+  const ProjectionWork w = run.runtime.projection_work();
+  EXPECT_LT(static_cast<double>(w.rounds) / 5000, 4.0) << w.rounds << " rounds in 5000 samples";
 }
 
 void expect_round_trip(const Design& d, const std::string& name) {
