@@ -332,7 +332,7 @@ int BoundQp::solve(int k, double tol, bool warm, int budget) {
 ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const Eigen::VectorXd& nominal_pi,
                                                  const Eigen::VectorXd& initial_pi, const Eigen::VectorXd& gamma,
                                                  const ProjectionSpec& box, double margin)
-    : K_(K), lower_(box.lower), upper_(box.upper), delta_(box.delta), gamma_(gamma), max_rounds_(kCutRounds),
+    : K_(K.sparseView()), lower_(box.lower), upper_(box.upper), delta_(box.delta), gamma_(gamma), max_rounds_(kCutRounds),
       max_factorizations_(kFactorizations) {
   const Eigen::Index p = K.rows(), m = K.cols();
   n_ = static_cast<int>(m / 11);
@@ -340,7 +340,6 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
     throw std::logic_error("ChainPhysicalProjection: sizes do not match");
   const FiberBasis f = fiber_basis(K);
   G_ = f.pinv * gamma.asDiagonal();
-  K_sparse_ = K_.sparseView();
   G_sparse_ = G_.sparseView();
   gamma_pinv_t_ = gamma.asDiagonal() * f.pinv.transpose();
   const Eigen::MatrixXd range = G_ * f.pinv.transpose();
@@ -366,7 +365,7 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
 }
 
 void ChainPhysicalProjection::base(const double* pi, Eigen::VectorXd& theta) const {
-  theta.noalias() = K_sparse_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  theta.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
 }
 
 void ChainPhysicalProjection::rate(const Eigen::VectorXd& theta, const Eigen::VectorXd& d,
@@ -393,7 +392,7 @@ bool ChainPhysicalProjection::admissible(const double* pi, double tol) {
       return false;
   for (int j = 0; j < n_; ++j)
     if (scale_[n_ + j] > 0 && pi[10 * n_ + j] < floor_[n_ + j] - tol * scale_[n_ + j]) return false;
-  theta_.noalias() = K_sparse_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
   for (Eigen::Index j = 0; j < theta_.size(); ++j)
     if (theta_[j] < lower_[j] - delta_[j] * (1 + tol) || theta_[j] > upper_[j] + delta_[j] * (1 + tol)) return false;
   return true;
@@ -447,7 +446,7 @@ int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box, bool th
   // The box only after a cut or with one: eq. (16) in the right-hand side keeps it, to the
   // integrator's rounding, which alone must not restart the integration at every step.
   if (!box && k == entry) return k;
-  if (!theta_known) theta_.noalias() = K_sparse_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  if (!theta_known) theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
   for (Eigen::Index j = 0; j < theta_.size() && k < capacity; ++j) {
     const double reach = kBoxTolerance * delta_[j];
     const bool up = theta_[j] > upper_[j] + delta_[j] + reach, down = theta_[j] < lower_[j] - delta_[j] - reach;
@@ -579,7 +578,7 @@ bool ChainPhysicalProjection::in_set(const double* pi) {
     if (scale_[c] > 0 && !clear_of(pi + 10 * c, floor_[c])) return false;
   for (int j = 0; j < n_; ++j)
     if (scale_[n_ + j] > 0 && pi[10 * n_ + j] < floor_[n_ + j] - kTrigger * scale_[n_ + j]) return false;
-  theta_.noalias() = K_sparse_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
+  theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
   for (Eigen::Index j = 0; j < theta_.size(); ++j) {
     const double reach = delta_[j] * (1 + kBoxTolerance);
     if (gamma_[j] > 0 && (theta_[j] > upper_[j] + reach || theta_[j] < lower_[j] - reach)) return false;

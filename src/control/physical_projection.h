@@ -127,12 +127,12 @@ class ChainPhysicalProjection {
   const Eigen::MatrixXd& gain() const { return gamma_pi_; }
 
  private:
-  Eigen::MatrixXd K_, G_, gamma_pi_;  // G = Gamma_pi K^T = K+ Gamma
-  // K and G without their zeros, for the products with a vector (K pi, G d) at every sample: a
-  // chain's K holds a column of the identity per independent parameter and few combinations
-  // (107 nonzeros of 3696 for the 7-joint arm, K+ 506), where the dense products were a sixth
-  // of a step.
-  Eigen::SparseMatrix<double, Eigen::RowMajor> K_sparse_, G_sparse_;
+  // K without its zeros, and G = Gamma_pi K^T = K+ Gamma also so, for the products with a vector
+  // (K pi, G d) at every sample: a chain's K holds a column of the identity per independent
+  // parameter and few combinations (107 nonzeros of 3696 for the 7-joint arm, K+ 506). G is
+  // kept dense too, for its columns (a box's correction and cut).
+  Eigen::SparseMatrix<double, Eigen::RowMajor> K_, G_sparse_;
+  Eigen::MatrixXd G_, gamma_pi_;
   Eigen::VectorXd lower_, upper_, delta_, gamma_;
   Eigen::VectorXd floor_, scale_;  // per body then per armature
   int n_ = 0;

@@ -153,7 +153,6 @@ TEST(Runtime, GivesTheTorquesOfSimulateOnSerialChains) {
 struct PhysicalRun {
   RuntimeParameters parameters;
   MracRuntime runtime;
-  std::unique_ptr<RobotModel> model;
   std::unique_ptr<ChainPhysicalProjection> check;
   std::vector<double> state;
   std::vector<double> u;
@@ -168,9 +167,10 @@ struct PhysicalRun {
     return runtime_parameters(d);
   }
   PhysicalRun(const std::string& design, const std::string& urdf)
-      : parameters(load(design, urdf)), runtime(parameters), model(make_runtime_model(parameters)),
-        state(static_cast<std::size_t>(runtime.state_size())), u(static_cast<std::size_t>(runtime.dof())) {
+      : parameters(load(design, urdf)), runtime(parameters), state(static_cast<std::size_t>(runtime.state_size())),
+        u(static_cast<std::size_t>(runtime.dof())) {
     EXPECT_TRUE(parameters.mrac.projection.physically_consistent);
+    const std::unique_ptr<RobotModel> model = make_runtime_model(parameters);
     const auto& chain = dynamic_cast<const ChainRobotModel&>(*model);
     runtime.save_state(state.data());
     const Eigen::VectorXd pi_hat0 = estimate();
