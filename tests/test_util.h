@@ -17,7 +17,8 @@ template <typename A, typename B>
   if (a.rows() != b.rows() || a.cols() != b.cols())
     return ::testing::AssertionFailure() << "sizes differ: " << a.rows() << "x" << a.cols() << " vs "
                                          << b.rows() << "x" << b.cols();
-  const double err = (a - b).cwiseAbs().maxCoeff();
+  // A NaN on either side fails: maxCoeff's default may pass over it.
+  const double err = (a - b).cwiseAbs().template maxCoeff<Eigen::PropagateNaN>();
   if (err <= tol) return ::testing::AssertionSuccess();
   std::ostringstream os;
   os.precision(17);

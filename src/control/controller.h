@@ -29,6 +29,10 @@ class Controller {
   virtual ~Controller() = default;
   virtual std::string name() const = 0;
   virtual int num_states() const = 0;
+  // How many leading states torque(), theta_hat(), velocity_estimate() and project_state(x, true)
+  // read: the others (filters that feed only the state derivative) an output may leave unset, so
+  // the simulator interpolates only these for an output (docs/simulation.md).
+  virtual int output_states() const { return num_states(); }
   virtual void initial_state(double* x) const = 0;
   // Torque u [N m] and the controller's state derivative dx at state x.
   virtual void evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) = 0;

@@ -76,11 +76,11 @@ void MracController::deficit_filters(const Eigen::VectorXd& q, const double* s, 
 void MracController::initial_state(double* x) const {
   Eigen::Map<Eigen::VectorXd> all(x, num_states());
   all.setZero();  // filters, observer and zeta at rest (docs/theory.md, "Initial states")
-  all.tail(e_) = estimate0_;
+  all.segment(estimate_offset(), e_) = estimate0_;
 }
 
 void MracController::theta_hat(const double* x, Eigen::VectorXd& out) const {
-  const double* estimate = x + num_states() - e_;
+  const double* estimate = x + estimate_offset();
   if (physical_) physical_->base(estimate, out);
   else out = Eigen::Map<const Eigen::VectorXd>(estimate, p_);
 }
@@ -93,7 +93,7 @@ void MracController::compute_torque(const ControlInput& in, const double* x, Eig
   const double* w1 = x;
   const double* w2 = x + n_;
   const double* qhat_dot = x + 3 * n_;
-  const double* th = x + num_states() - e_;
+  const double* th = x + estimate_offset();
   const Eigen::VectorXd& q = in.q;
   for (int i = 0; i < n_; ++i) {
     const JointGains& g = gains_.joints[static_cast<std::size_t>(i)];
@@ -120,11 +120,11 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
   const double* w2 = x + n_;
   const double* qhat = x + 2 * n_;
   const double* qhat_dot = x + 3 * n_;
-  const double* z = x + 4 * n_;
-  const int th_offset = num_states() - e_;
-  const double* th = x + th_offset;
-  double* dz = dx + 4 * n_;
-  double* dth = dx + th_offset;
+  const int z_offset = 4 * n_ + e_, deficit_offset = z_offset + n_ * p_ * kOrder;
+  const double* z = x + z_offset;
+  const double* th = x + estimate_offset();
+  double* dz = dx + z_offset;
+  double* dth = dx + estimate_offset();
   const Eigen::VectorXd& q = in.q;
   compute_torque(in, x, u);
   for (int i = 0; i < n_; ++i) {
@@ -140,7 +140,7 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
       spec_.saturation != SaturationAdaptation::computed && saturation_deficit(u, torque_limit_, deficit_);
   if (spec_.saturation == SaturationAdaptation::applied) {
     if (!at_limit) deficit_.setZero();
-    deficit_filters(q, x + 4 * n_ + n_ * p_ * kOrder, dx + 4 * n_ + n_ * p_ * kOrder);
+    deficit_filters(q, x + deficit_offset, dx + deficit_offset);
   }
   // zeta = W_phi[Y^T] (38): one third-order filter per (joint i, parameter j) with input Y(i, j),
   // in controllable canonical form, written out: this is the right-hand side's hot spot.
@@ -176,7 +176,7 @@ void MracController::evaluate(const ControlInput& in, const double* x, double* d
 
 bool MracController::project_state(double* x, bool output) {
   if (!physical_) return false;
-  double* pi = x + num_states() - e_;
+  double* pi = x + estimate_offset();
   const bool moved = physical_->project(pi, false, inside_.data());
   // Only a point known to be in the set: an estimate left alone may be beyond the box by the
   // integrator's rounding (box false checks it only once something is cut).

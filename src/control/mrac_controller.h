@@ -1,7 +1,8 @@
-// The paper's MRAC (section 3). State: w1, w2 (n each), observer qhat, qhat_dot (n each),
-// zeta filter states (3 n p: W_phi has order 3), with spec.saturation == applied the filters of
-// the saturation deficit (3 n), theta_hat (p), or for a chain with projection.physically_consistent
-// the standard parameters pi_hat (11 n) whose K pi_hat is theta_hat (control/physical_projection.h).
+// The paper's MRAC (section 3). State, in this order: w1, w2 (n each), observer qhat, qhat_dot
+// (n each), the estimate: theta_hat (p), or for a chain with projection.physically_consistent the
+// standard parameters pi_hat (11 n) whose K pi_hat is theta_hat (control/physical_projection.h);
+// then the zeta filter states (3 n p: W_phi has order 3) and, with spec.saturation == applied, the
+// filters of the saturation deficit (3 n). The torque reads the states before the filters only.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -21,6 +22,8 @@ class MracController final : public Controller {
                  const PhysicalEstimate* physical = nullptr);  // required with physically_consistent
   std::string name() const override { return "mrac"; }
   int num_states() const override;
+  int output_states() const override { return 4 * n_ + e_; }  // up to the estimate's end
+  int estimate_offset() const { return 4 * n_; }              // where theta_hat or pi_hat starts
   void initial_state(double* x) const override;
   void evaluate(const ControlInput& in, const double* x, double* dx, Eigen::VectorXd& u) override;
   // Eqs. (18) and (24)-(25) alone: the filters' and the estimate's derivatives are not computed.

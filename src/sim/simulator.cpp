@@ -27,6 +27,7 @@ using State = std::vector<double>;
 struct Diverged {
   double t;
   std::string reason;
+  Eigen::VectorXd state;  // q, q' at t when known (a state beyond the bound); else empty
 };
 
 // W_m(s) of one joint in controllable canonical form, with output rows for q_d, q_d', q_d''.
@@ -157,6 +158,7 @@ class ClosedLoop {
       x[static_cast<std::size_t>(n_ + i)] = s_.qdot0[i];
     }
     controller_->initial_state(controller_->discrete() ? discrete_state_.data() : x.data() + ctrl_offset_);
+    accepted_ = Eigen::Map<const Eigen::VectorXd>(x.data(), 2 * n_);
     return x;
   }
 
@@ -181,11 +183,31 @@ class ClosedLoop {
     if (s_.sampling_period > 0 && is_sample_time(t0)) sample(x, t0);
   }
 
+  // The right-hand side checks no finiteness: accept() checks each step's result, once a step
+  // rather than at each of its stages (a tenth of a continuous run's time), and record() each
+  // output. A stage's non-finite derivative reaches the step's result (every stage of RK4, and
+  // dopri5's but the second and last, weigh in it; the second feeds the third's state, the last
+  // is the next step's first and an output's).
   void operator()(const State& x, State& dx, double t) {
-    if (++rhs_count_ > rhs_budget_) throw Diverged{t, "integration stalled (step size collapsed): stiff or diverging"};
+    if (++rhs_count_ > rhs_budget_) throw Diverged{t, "integration stalled (step size collapsed): stiff or diverging", {}};
     evaluate(x.data(), dx.data(), t);
-    if (!all_finite(dx.data(), dx.size())) throw Diverged{t, "non-finite state derivative"};
   }
+
+  // An accepted step ends at (x, t): refused when non-finite (the run diverged within the step,
+  // reported at its start with the last finite q, q'), else q, q' kept as the latest finite.
+  void accept(const State& x, double t) {
+    if (!all_finite(x.data(), x.size()))
+      throw Diverged{accepted_t_, "non-finite state in the step to t = " + format_number(t) + " s", {}};
+    for (int i = 0; i < 2 * n_; ++i) accepted_[i] = x[static_cast<std::size_t>(i)];
+    accepted_t_ = t;
+  }
+  // q, q' at the latest accepted step (or the run's start).
+  const Eigen::VectorXd& accepted_state() const { return accepted_; }
+  // The time of the latest right-hand side or output evaluated [s].
+  double time() const { return in_.t; }
+  // The leading states an output reads (plant, reference model, Controller::output_states()):
+  // the simulator interpolates only these for an output inside a step.
+  int output_dim() const { return ctrl_offset_ + (discrete_ ? 0 : controller_->output_states()); }
 
   // Fills in_ and the torques at (x, t); writes dx when given.
   void evaluate(const double* x, double* dx, double t) {
@@ -410,6 +432,8 @@ class ClosedLoop {
   // same sequence with every standard library (std's algorithm is the library's choice).
   boost::random::normal_distribution<double> unit_normal_;
   double segment_mid_ = 0;
+  Eigen::VectorXd accepted_;  // q, q' after the latest accepted step
+  double accepted_t_ = 0;     // [s]
   double outputs_at_ = std::numeric_limits<double>::quiet_NaN();  // in_'s q_d, r are at this t
   bool payload_applied_ = false;
   bool limited_ = false, frictional_ = false;  // any torque limit; any plant friction
@@ -418,16 +442,23 @@ class ClosedLoop {
   long rhs_count_ = 0, rhs_budget_ = 0;
 };
 
-// odeint's integrate_times for a controller that projects its state (ClosedLoop::project) after
-// every accepted step: the same steps and outputs as integrate_times, the outputs interpolated
-// and then projected, the stepper restarted from a projected state (its FSAL derivative is then
-// stale). x: in, the state at times.front(); out, at times.back().
-template <class DenseStepper, class Observer>
-void integrate_dense_projected(DenseStepper& st, ClosedLoop& loop, State& x, const std::vector<double>& times, double dt, State& out,
-                               Observer& observer) {
+// odeint's integrate_times with its dense-output stepper: the same steps and the same outputs,
+// bit for bit, with three changes. Each accepted step's result is checked (ClosedLoop::accept). An
+// output inside a step interpolates only the states an output reads (ClosedLoop::output_dim(),
+// into out; the rest of out is stale): the zeta filters, most of the MRAC's state, are a fifth of
+// a continuous run's time when interpolated at every output. The segment's last time is
+// interpolated whole into x, as integrate_times leaves it, and starts the next segment.
+// With Project, a controller that projects its state (ClosedLoop::project) after every accepted
+// step: the outputs are interpolated and then projected, x is the step's projected state, and the
+// stepper restarts from it (its FSAL derivative is then stale). x: in, the state at
+// times.front(); out, at times.back().
+template <bool Project, class DenseStepper, class Observer>
+void integrate_dense(DenseStepper& st, ClosedLoop& loop, State& x, const std::vector<double>& times, double dt, State& out,
+                     Observer& observer) {
   const double last = times.back();
   const auto at_or_before = [](double t1, double t2) { return t1 - t2 <= std::numeric_limits<double>::epsilon(); };
-  loop.project(x);
+  auto prefix = boost::make_iterator_range(out.begin(), out.begin() + loop.output_dim());
+  if (Project) loop.project(x);
   st.initialize(x, times.front(), dt);
   observer(x, times.front());
   std::size_t i = 1;
@@ -438,14 +469,22 @@ void integrate_dense_projected(DenseStepper& st, ClosedLoop& loop, State& x, con
       st.initialize(st.current_state(), st.current_time(), last - st.current_time());
       st.do_step(std::ref(loop));
     }
+    loop.accept(st.current_state(), st.current_time());
     // Outputs inside the step first (they interpolate it), then the projection and restart.
     for (; i < times.size() && at_or_before(times[i], st.current_time()); ++i) {
-      st.calc_state(times[i], out);
-      loop.project(out, true);
+      if (!Project && i + 1 == times.size()) {
+        st.calc_state(times[i], x);
+        observer(x, times[i]);
+        continue;
+      }
+      st.calc_state(times[i], prefix);
+      if (Project) loop.project(out, true);
       observer(out, times[i]);
     }
-    x = st.current_state();
-    if (loop.project(x)) st.initialize(x, st.current_time(), st.current_time_step());
+    if (Project) {
+      x = st.current_state();
+      if (loop.project(x)) st.initialize(x, st.current_time(), st.current_time_step());
+    }
   }
 }
 
@@ -463,6 +502,7 @@ void integrate_fixed(odeint::runge_kutta4<State>& st, ClosedLoop& loop, State& x
       const double h = std::min(dt, times[i] - t);
       st.do_step(std::ref(loop), x, t, h);
       t += h;
+      loop.accept(x, t);
       if (Project) loop.project(x);
     }
     observer(x, times[i]);
@@ -677,14 +717,18 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
   std::normal_distribution<double> q_noise(0.0, s.log_noise_q > 0 ? s.log_noise_q : 1.0);
   std::normal_distribution<double> u_noise(0.0, s.log_noise_u > 0 ? s.log_noise_u : 1.0);
 
+  const auto output_dim = static_cast<std::size_t>(loop.output_dim());
   auto record = [&](const State& xs, double t) {
     for (int i = 0; i < n; ++i)
       if (std::abs(xs[static_cast<std::size_t>(i)]) > s.divergence_bound ||
           std::abs(xs[static_cast<std::size_t>(n + i)]) > s.divergence_bound)
-        throw Diverged{t, "|q| or |qdot| beyond scenario.divergence_bound"};
+        throw Diverged{t, "|q| or |qdot| beyond scenario.divergence_bound", Eigen::Map<const Eigen::VectorXd>(xs.data(), 2 * n)};
     loop.evaluate(xs.data(), nullptr, t);
     const ControlInput& in = loop.input();
     const Eigen::VectorXd& u = loop.applied_torque();
+    // An output interpolates a step whose last derivative accept() has not seen.
+    if (!all_finite(xs.data(), output_dim) || !all_finite(u.data(), static_cast<std::size_t>(n)))
+      throw Diverged{t, "non-finite state or torque at an output", {}};
     for (int i = 0; i < n; ++i) e[i] = xs[static_cast<std::size_t>(i)] - in.qd[i];
     ctrl.theta_hat(loop.controller_state(xs), th);
     metrics.add(t, e, u);
@@ -718,7 +762,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
   times.reserve(static_cast<std::size_t>(n_out) + 3);
   is_output.reserve(static_cast<std::size_t>(n_out) + 3);
   odeint::runge_kutta4<State> rk4;
-  State projected(x.size());  // an output, interpolated, then projected
+  State interpolated(x.size());  // an output inside a step (projected, with a projection)
   auto stepper = odeint::make_dense_output(s.atol, s.rtol, odeint::runge_kutta_dopri5<State>());
   try {
     double dt = s.dt;
@@ -757,7 +801,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
       if (loop.projects() && s.integrator == "rk4") {
         integrate_fixed<true>(rk4, loop, x, times, s.dt, observer);
       } else if (loop.projects()) {
-        integrate_dense_projected(stepper, loop, x, times, dt, projected, observer);
+        integrate_dense<true>(stepper, loop, x, times, dt, interpolated, observer);
         dt = std::max(stepper.current_time_step(), 1e-9);
       } else if (s.integrator == "rk4") {
         // A discrete controller's segment is a sample period (or less): equal steps tile it, so
@@ -765,8 +809,8 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
         const double h = loop.controller().discrete() ? (t1 - t0) / std::max(1.0, std::ceil((t1 - t0) / s.dt - 1e-9)) : s.dt;
         integrate_fixed<false>(rk4, loop, x, times, h, observer);
       } else {
-        // integrate_times re-initializes the stepper at the segment start (no stale FSAL state).
-        odeint::integrate_times(boost::ref(stepper), std::ref(loop), x, times.begin(), times.end(), dt, observer);
+        // Initialized at the segment start, as integrate_times does (no stale FSAL state).
+        integrate_dense<false>(stepper, loop, x, times, dt, interpolated, observer);
         dt = std::max(stepper.current_time_step(), 1e-9);
       }
     }
@@ -774,9 +818,12 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     result.diverged = true;
     result.diverged_at = d.t;
     result.divergence_reason = d.reason;
-  }
-  if (result.diverged) {
-    result.diverged_state = Eigen::Map<const Eigen::VectorXd>(x.data(), 2 * n);
+    result.diverged_state = d.state.size() ? d.state : loop.accepted_state();
+  } catch (const odeint::step_adjustment_error&) {  // 500 rejected steps in a row
+    result.diverged = true;
+    result.diverged_at = loop.time();
+    result.divergence_reason = "integration stalled (no step size was accepted): stiff or diverging";
+    result.diverged_state = loop.accepted_state();
   }
   result.joints = metrics.finish();
   result.final_theta_hat = th;

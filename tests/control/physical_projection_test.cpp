@@ -474,7 +474,7 @@ TEST(ChainPhysicalProjection, TheContinuousControllerFallsBackToItsLastPhysicalE
   std::vector<double> x(static_cast<std::size_t>(controller.num_states()));
   controller.initial_state(x.data());
   const int m = brief.num_standard(), n = m / 11;
-  double* pi = x.data() + x.size() - m;
+  double* pi = x.data() + controller.estimate_offset();
   Eigen::VectorXd last = e.pi_hat0;  // the fallback point the controller should hold
   long fallbacks = 0;
   for (int trial = 0; trial < 12; ++trial) {
@@ -483,7 +483,7 @@ TEST(ChainPhysicalProjection, TheContinuousControllerFallsBackToItsLastPhysicalE
         for (int k = 0; k < 10; ++k) pi[10 * b + k] *= 0.02 + 0.005 * trial;
     if (trial % 2) {  // an output between steps, itself out of the set: it must not become the point
       std::vector<double> out = x;
-      double* po = out.data() + out.size() - m;
+      double* po = out.data() + controller.estimate_offset();
       for (int k = 0; k < 10; ++k) po[10 * ((trial + 1) % n) + k] *= 0.03;
       controller.project_state(out.data(), true);
     }

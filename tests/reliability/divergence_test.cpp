@@ -93,12 +93,12 @@ TEST_P(ReliabilityDivergence, EndsWithStatus3AndAFiniteReport) {
 }
 
 // Bound 1000 rad: the |q| check. Bound 1e300: the state overflows first, caught by the finite
-// derivative check (rk4) or by the step-size collapse budget (dopri5).
+// step check (rk4: a step whose state overflowed) or by the step-size collapse budget (dopri5).
 INSTANTIATE_TEST_SUITE_P(
     ReliabilityPaths, ReliabilityDivergence,
     ::testing::Values(DivergingCase{"bound", R"({"method": "dopri5"})", "1000", "|q| or |qdot| beyond"},
                       DivergingCase{"stall", R"({"method": "dopri5"})", "1e300", "integration stalled"},
-                      DivergingCase{"nonfinite", R"({"method": "rk4", "dt": 0.001})", "1e300", "non-finite state derivative"}),
+                      DivergingCase{"nonfinite", R"({"method": "rk4", "dt": 0.001})", "1e300", "non-finite state in the step"}),
     [](const auto& info) { return info.param.name; });
 
 }  // namespace

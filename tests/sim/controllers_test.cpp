@@ -6,6 +6,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "control/controller.h"
@@ -46,12 +47,16 @@ TEST(ControllerMrac, OneEvaluationMatchesThePaperEquations) {
   const auto model = make_robot_model(d.robot);
   auto ctrl = make_controller(d, *model);
   constexpr int n = 2, p = 5, m = 3;  // W_phi has the order of the closed loop (23): 3
+  // The layout (mrac_controller.h): w1, w2, qhat, qhat_dot, theta_hat, then the zeta filters.
+  constexpr int th0 = 4 * n, z0 = 4 * n + p;
   ASSERT_EQ(ctrl->num_states(), 4 * n + n * p * m + p);
+  EXPECT_EQ(ctrl->output_states(), z0);
 
   std::vector<double> x(static_cast<std::size_t>(ctrl->num_states()));
   ctrl->initial_state(x.data());
   // Initial state: all filters and the observer at rest, theta_hat = 0.75 theta.
-  for (int k = 0; k < 4 * n + n * p * m; ++k) EXPECT_EQ(x[static_cast<std::size_t>(k)], 0.0) << k;
+  for (int k = 0; k < ctrl->num_states(); ++k)
+    if (k < th0 || k >= z0) EXPECT_EQ(x[static_cast<std::size_t>(k)], 0.0) << k;
   EXPECT_TRUE(testing::matrices_near(estimate(*ctrl, x.data(), 5), 0.75 * d.robot.theta, 1e-15));
 
   const Eigen::Vector2d w1(0.1, -0.2), w2(0.3, 0.05), qhat(0.2, 0.4), qhat_dot(0.5, -0.3);
@@ -65,10 +70,10 @@ TEST(ControllerMrac, OneEvaluationMatchesThePaperEquations) {
   for (int r = 0; r < n * p; ++r)
     for (int k = 0; k < m; ++k) zf(r, k) = 0.01 * (r + 1) * (k % 2 ? -1.0 : 1.0) + 0.003 * k;
   for (int r = 0; r < n * p; ++r)
-    for (int k = 0; k < m; ++k) x[static_cast<std::size_t>(4 * n + r * m + k)] = zf(r, k);
+    for (int k = 0; k < m; ++k) x[static_cast<std::size_t>(z0 + r * m + k)] = zf(r, k);
   Eigen::VectorXd th(5);
   th << 8.0, 1.5, 2.2, 9.0, 2.8;  // inside [0.5 theta, 1.5 theta]: no projection scaling
-  for (int j = 0; j < p; ++j) x[static_cast<std::size_t>(4 * n + n * p * m + j)] = th[j];
+  for (int j = 0; j < p; ++j) x[static_cast<std::size_t>(th0 + j)] = th[j];
 
   const ControlInput in = make_input(Eigen::Vector2d(0.25, 0.35), Eigen::Vector2d(9.0, 9.0));
   std::vector<double> dx(x.size(), -999.0);
@@ -107,7 +112,7 @@ TEST(ControllerMrac, OneEvaluationMatchesThePaperEquations) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < p; ++j) {
       const int r = i * p + j;
-      const std::size_t base = static_cast<std::size_t>(4 * n + r * m);
+      const std::size_t base = static_cast<std::size_t>(z0 + r * m);
       EXPECT_NEAR(dx[base], zf(r, 1), kRounding);
       EXPECT_NEAR(dx[base + 1], zf(r, 2), kRounding);
       EXPECT_NEAR(dx[base + 2], Y(i, j) - 250 * zf(r, 0) - 125 * zf(r, 1) - 20 * zf(r, 2), kRounding);
@@ -115,7 +120,7 @@ TEST(ControllerMrac, OneEvaluationMatchesThePaperEquations) {
     }
   // Adaptation (37) with gain and sign fixed: theta_hat' = -Gamma zeta e_v (inside the bounds).
   for (int j = 0; j < p; ++j)
-    EXPECT_NEAR(dx[static_cast<std::size_t>(4 * n + n * p * m + j)], -0.1 * zeta_ev[j],
+    EXPECT_NEAR(dx[static_cast<std::size_t>(th0 + j)], -0.1 * zeta_ev[j],
                 kRounding * std::max(1.0, std::abs(zeta_ev[j])))
         << "theta_hat'" << j + 1;
   Eigen::VectorXd vel(n);
@@ -131,9 +136,9 @@ TEST(ControllerMrac, AdaptationIsProjectedOutsideTheBounds) {
   constexpr int n = 2, p = 5, m = 3;
   std::vector<double> x(static_cast<std::size_t>(ctrl->num_states()));
   ctrl->initial_state(x.data());
-  for (int k = 0; k < n * p * m; ++k) x[static_cast<std::size_t>(4 * n + k)] = 0.01 * (k + 1);
+  const std::size_t th0 = 4 * n, z0 = th0 + p;  // the layout of mrac_controller.h
+  for (int k = 0; k < n * p * m; ++k) x[z0 + static_cast<std::size_t>(k)] = 0.01 * (k + 1);
   const ControlInput in = make_input(Eigen::Vector2d(0.25, 0.35), Eigen::Vector2d(0, 0));
-  const std::size_t th0 = static_cast<std::size_t>(4 * n + n * p * m);
   Eigen::VectorXd u(n);
   // Unprojected direction phi = -Gamma zeta e_v: estimates at the true theta, inside the box.
   // zeta and e_v do not depend on theta_hat (u does, but the adaptation does not use u).
@@ -237,9 +242,10 @@ TEST(ControllerComputedTorque, IsEquations3And5WithTrueParameters) {
 }
 
 // torque() is what the simulator's outputs call, without the state derivative: the same bits as
-// evaluate()'s torque at any state, for the paper's MRAC, one with friction compensation and the
-// applied-torque remedy at its limits, a chain's physically consistent MRAC, and the
-// controllers that keep the default (Hajjir-Schwartz, computed torque).
+// evaluate()'s torque at any state, and from the states before output_states() alone, for the
+// paper's MRAC, one with friction compensation and the applied-torque remedy at its limits, a
+// chain's physically consistent MRAC, and the controllers that keep the default
+// (Hajjir-Schwartz, computed torque).
 TEST(ControllerTorque, IsTheTorqueOfEvaluateBitForBit) {
   simtest::Json friction = paper_json("mrac");
   friction["controller"]["friction_compensation"] = {{"viscous", {0.5, 0.3}}, {"coulomb", {0.2, 0.1}}};
@@ -270,6 +276,20 @@ TEST(ControllerTorque, IsTheTorqueOfEvaluateBitForBit) {
       ctrl->evaluate(in, x.data(), dx.data(), u);
       ctrl->torque(in, x.data(), scratch.data(), u_alone);
       ASSERT_TRUE(testing::matrices_near(u_alone, u, 0.0)) << d.controller.type << " trial " << trial;
+      // An output's state is interpolated up to output_states() only (the simulator's outputs):
+      // the states after it, NaN here, must reach neither the torque nor what is logged.
+      ASSERT_LE(ctrl->output_states(), states);
+      std::vector<double> x_out = x;
+      for (std::size_t k = static_cast<std::size_t>(ctrl->output_states()); k < x_out.size(); ++k) x_out[k] = NAN;
+      Eigen::VectorXd u_out(n), theta(model->num_parameters()), theta_out(theta.size()), vel(n), vel_out(n);
+      ctrl->torque(in, x_out.data(), scratch.data(), u_out);
+      ASSERT_TRUE(testing::matrices_near(u_out, u, 0.0)) << d.controller.type << " trial " << trial;
+      ctrl->theta_hat(x.data(), theta);
+      ctrl->theta_hat(x_out.data(), theta_out);
+      ASSERT_TRUE(testing::matrices_near(theta_out, theta, 0.0)) << d.controller.type << " trial " << trial;
+      ctrl->velocity_estimate(in, x.data(), vel);
+      ctrl->velocity_estimate(in, x_out.data(), vel_out);
+      ASSERT_TRUE(testing::matrices_near(vel_out, vel, 0.0)) << d.controller.type << " trial " << trial;
       if (d.scenario.torque_limit.size() == n && (u.cwiseAbs().array() > d.scenario.torque_limit.array()).any()) ++saturated;
     }
   }
