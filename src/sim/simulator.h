@@ -39,7 +39,7 @@ struct SimulationResult {
   bool diverged = false;
   double diverged_at = 0;          // [s]
   std::string divergence_reason;
-  Eigen::VectorXd diverged_state;  // q, q' at divergence
+  Eigen::VectorXd diverged_state;  // q [rad], q' [rad/s] at divergence: beyond the bound, or the last finite
   double end_time = 0;             // [s] time reached
   long rhs_evaluations = 0;
   std::size_t output_rows = 0;
