@@ -430,16 +430,20 @@ bool ChainPhysicalProjection::push_body_cut(int k, int c, const Eigen::Vector4d&
 
 int ChainPhysicalProjection::add_cuts(const double* pi, int k, bool box, bool theta_known) {
   const int capacity = static_cast<int>(cut_target_.size()), entry = k;
+  bodies_clear_ = true;
   for (int c = 0; c < n_; ++c) {
     if (!(scale_[c] > 0) || clear_of(pi + 10 * c, floor_[c])) continue;
+    bodies_clear_ = false;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(pseudo_inertia(pi + 10 * c));
     const double near = floor_[c] + kNearFloor * scale_[c];
     for (int e = 0; e < 4 && k < capacity && eig.eigenvalues()[e] < (e == 0 ? floor_[c] : near); ++e)
       k += push_body_cut(k, c, eig.eigenvectors().col(e));
   }
-  for (int j = 0; j < n_ && k < capacity; ++j) {
+  for (int j = 0; j < n_; ++j) {
     const int c = n_ + j, at = 10 * n_ + j;
     if (!(scale_[c] > 0) || pi[at] >= floor_[c] - kTrigger * scale_[c]) continue;
+    bodies_clear_ = false;
+    if (k == capacity) break;
     cut_normal_(at, k) = 1.0;
     k += push_cut(k, at, 1, floor_[c] + kCutSlack * scale_[c]);
   }
@@ -555,7 +559,7 @@ bool ChainPhysicalProjection::project_once(double* pi_ptr, bool box, const doubl
     first = k;
     k = add_cuts(pi_ptr, k, true, true);
     if (k == first) {  // in the set; or out of storage, or a cut already listed is still missed
-      if ((done = in_set(pi_ptr))) break;
+      if ((done = bodies_clear_ && box_in_set(pi_ptr))) break;
       // The round's K pi came from the cuts' K Gamma_pi n, to rounding: a box that the exact K pi
       // (in_set's, in theta_) finds beyond its trigger gets its cut now.
       k = add_cuts(pi_ptr, k, true, true);
@@ -578,6 +582,10 @@ bool ChainPhysicalProjection::in_set(const double* pi) {
     if (scale_[c] > 0 && !clear_of(pi + 10 * c, floor_[c])) return false;
   for (int j = 0; j < n_; ++j)
     if (scale_[n_ + j] > 0 && pi[10 * n_ + j] < floor_[n_ + j] - kTrigger * scale_[n_ + j]) return false;
+  return box_in_set(pi);
+}
+
+bool ChainPhysicalProjection::box_in_set(const double* pi) {
   theta_.noalias() = K_ * Eigen::Map<const Eigen::VectorXd>(pi, K_.cols());
   for (Eigen::Index j = 0; j < theta_.size(); ++j) {
     const double reach = delta_[j] * (1 + kBoxTolerance);

@@ -152,6 +152,9 @@ class ChainPhysicalProjection {
   int rounds_ = 0, factorizations_ = 0;
   int max_rounds_, max_factorizations_;
   bool fallback_ = false, in_set_ = false;
+  // The last add_cuts() found every body clear of its floor and every armature above its trigger,
+  // as in_set() checks them: in_set() at the same pi need check only the box.
+  bool bodies_clear_ = false;
   ProjectionWork work_;
   bool project_once(double* pi, bool box, const double* inside);
   int add_cuts(const double* pi, int k, bool box, bool theta_known = false);  // theta_known: theta_ = K pi
@@ -159,6 +162,7 @@ class ChainPhysicalProjection {
   bool push_body_cut(int k, int c, const Eigen::Vector4d& v);
   void push_box_cut(int k, int code);
   bool in_set(const double* pi);
+  bool box_in_set(const double* pi);  // in_set()'s box part
   bool bisect(double* pi, const double* inside);  // true: pi is in the set
 };
 
