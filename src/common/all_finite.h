@@ -1,4 +1,4 @@
-// Whether n doubles are all finite, for a check that runs at every right-hand side.
+// Whether n doubles are all finite, for checks that run at every integration step or sample.
 #pragma once
 
 #include <cstddef>

@@ -31,7 +31,7 @@ class Controller {
   virtual int num_states() const = 0;
   // How many leading states torque(), theta_hat(), velocity_estimate() and project_state(x, true)
   // read: the others (filters that feed only the state derivative) an output may leave unset, so
-  // the simulator interpolates only these for an output (docs/simulation.md).
+  // the simulator interpolates only these for an output (docs/runtime.md, "Speed").
   virtual int output_states() const { return num_states(); }
   virtual void initial_state(double* x) const = 0;
   // Torque u [N m] and the controller's state derivative dx at state x.

@@ -159,6 +159,7 @@ class ClosedLoop {
     }
     controller_->initial_state(controller_->discrete() ? discrete_state_.data() : x.data() + ctrl_offset_);
     accepted_ = Eigen::Map<const Eigen::VectorXd>(x.data(), 2 * n_);
+    before_ = accepted_;
     return x;
   }
 
@@ -184,25 +185,35 @@ class ClosedLoop {
   }
 
   // The right-hand side checks no finiteness: accept() checks each step's result, once a step
-  // rather than at each of its stages (a tenth of a continuous run's time), and record() each
-  // output. A stage's non-finite derivative reaches the step's result (every stage of RK4, and
-  // dopri5's but the second and last, weigh in it; the second feeds the third's state, the last
-  // is the next step's first and an output's).
+  // rather than at each of its stages (6 % of a continuous run's time), and check_output() each
+  // interpolated output. A stage's non-finite derivative reaches the step's result (every stage
+  // of RK4, and dopri5's but the second and last, weigh in it; the second feeds the third's
+  // state, the last is the next step's first and an output's).
   void operator()(const State& x, State& dx, double t) {
     if (++rhs_count_ > rhs_budget_) throw Diverged{t, "integration stalled (step size collapsed): stiff or diverging", {}};
     evaluate(x.data(), dx.data(), t);
   }
 
   // An accepted step ends at (x, t): refused when non-finite (the run diverged within the step,
-  // reported at its start with the last finite q, q'), else q, q' kept as the latest finite.
+  // reported at its start with the last finite q, q'), else q, q' kept as the latest finite (and
+  // the step's start as the one before: an output inside the step precedes its end).
   void accept(const State& x, double t) {
     if (!all_finite(x.data(), x.size()))
-      throw Diverged{accepted_t_, "non-finite state in the step to t = " + format_number(t) + " s", {}};
+      throw Diverged{accepted_t_, "non-finite state in the step to t = " + format_number(t) + " s", accepted_};
+    std::swap(accepted_, before_);
     for (int i = 0; i < 2 * n_; ++i) accepted_[i] = x[static_cast<std::size_t>(i)];
     accepted_t_ = t;
   }
-  // q, q' at the latest accepted step (or the run's start).
+  // An output interpolated inside the step accept() saw last, whose final derivative (dopri5's
+  // seventh stage) no step check has seen: refused when non-finite, reported at the output's t
+  // with q, q' at the step's start.
+  void check_output(const State& x, double t) const {
+    if (!all_finite(x.data(), static_cast<std::size_t>(output_dim())))
+      throw Diverged{t, "non-finite state at an output", before_};
+  }
+  // q, q' at the latest accepted step (or the run's start), and its time [s].
   const Eigen::VectorXd& accepted_state() const { return accepted_; }
+  double accepted_time() const { return accepted_t_; }
   // The time of the latest right-hand side or output evaluated [s].
   double time() const { return in_.t; }
   // The leading states an output reads (plant, reference model, Controller::output_states()):
@@ -432,8 +443,8 @@ class ClosedLoop {
   // same sequence with every standard library (std's algorithm is the library's choice).
   boost::random::normal_distribution<double> unit_normal_;
   double segment_mid_ = 0;
-  Eigen::VectorXd accepted_;  // q, q' after the latest accepted step
-  double accepted_t_ = 0;     // [s]
+  Eigen::VectorXd accepted_, before_;  // q, q' after the latest accepted step, and after the one before
+  double accepted_t_ = 0;                // the latest's time [s]
   double outputs_at_ = std::numeric_limits<double>::quiet_NaN();  // in_'s q_d, r are at this t
   bool payload_applied_ = false;
   bool limited_ = false, frictional_ = false;  // any torque limit; any plant friction
@@ -474,10 +485,12 @@ void integrate_dense(DenseStepper& st, ClosedLoop& loop, State& x, const std::ve
     for (; i < times.size() && at_or_before(times[i], st.current_time()); ++i) {
       if (!Project && i + 1 == times.size()) {
         st.calc_state(times[i], x);
+        loop.check_output(x, times[i]);
         observer(x, times[i]);
         continue;
       }
       st.calc_state(times[i], prefix);
+      loop.check_output(out, times[i]);  // before a projection could replace a NaN
       if (Project) loop.project(out, true);
       observer(out, times[i]);
     }
@@ -717,7 +730,6 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
   std::normal_distribution<double> q_noise(0.0, s.log_noise_q > 0 ? s.log_noise_q : 1.0);
   std::normal_distribution<double> u_noise(0.0, s.log_noise_u > 0 ? s.log_noise_u : 1.0);
 
-  const auto output_dim = static_cast<std::size_t>(loop.output_dim());
   auto record = [&](const State& xs, double t) {
     for (int i = 0; i < n; ++i)
       if (std::abs(xs[static_cast<std::size_t>(i)]) > s.divergence_bound ||
@@ -726,9 +738,8 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     loop.evaluate(xs.data(), nullptr, t);
     const ControlInput& in = loop.input();
     const Eigen::VectorXd& u = loop.applied_torque();
-    // An output interpolates a step whose last derivative accept() has not seen.
-    if (!all_finite(xs.data(), output_dim) || !all_finite(u.data(), static_cast<std::size_t>(n)))
-      throw Diverged{t, "non-finite state or torque at an output", {}};
+    // From finite states (accept(), check_output()) a torque can still overflow.
+    if (!all_finite(u.data(), static_cast<std::size_t>(n))) throw Diverged{t, "non-finite torque at an output", {}};
     for (int i = 0; i < n; ++i) e[i] = xs[static_cast<std::size_t>(i)] - in.qd[i];
     ctrl.theta_hat(loop.controller_state(xs), th);
     metrics.add(t, e, u);
@@ -821,10 +832,13 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     result.diverged_state = d.state.size() ? d.state : loop.accepted_state();
   } catch (const odeint::step_adjustment_error&) {  // 500 rejected steps in a row
     result.diverged = true;
-    result.diverged_at = loop.time();
-    result.divergence_reason = "integration stalled (no step size was accepted): stiff or diverging";
+    result.diverged_at = loop.accepted_time();
+    result.divergence_reason = "integration stalled (no step size was accepted after t): stiff or diverging";
     result.diverged_state = loop.accepted_state();
   }
+  // The state reported is the last finite one at or before diverged_at; an output may lie an
+  // ulp past the step it interpolates (odeint's time comparison), so no earlier than the last row.
+  if (result.diverged) result.diverged_at = std::max(result.diverged_at, result.end_time);
   result.joints = metrics.finish();
   result.final_theta_hat = th;
   result.rhs_evaluations = loop.rhs_count();

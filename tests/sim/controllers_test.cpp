@@ -55,8 +55,10 @@ TEST(ControllerMrac, OneEvaluationMatchesThePaperEquations) {
   std::vector<double> x(static_cast<std::size_t>(ctrl->num_states()));
   ctrl->initial_state(x.data());
   // Initial state: all filters and the observer at rest, theta_hat = 0.75 theta.
-  for (int k = 0; k < ctrl->num_states(); ++k)
-    if (k < th0 || k >= z0) EXPECT_EQ(x[static_cast<std::size_t>(k)], 0.0) << k;
+  for (int k = 0; k < ctrl->num_states(); ++k) {
+    if (k >= th0 && k < z0) continue;  // theta_hat
+    EXPECT_EQ(x[static_cast<std::size_t>(k)], 0.0) << k;
+  }
   EXPECT_TRUE(testing::matrices_near(estimate(*ctrl, x.data(), 5), 0.75 * d.robot.theta, 1e-15));
 
   const Eigen::Vector2d w1(0.1, -0.2), w2(0.3, 0.05), qhat(0.2, 0.4), qhat_dot(0.5, -0.3);
@@ -242,10 +244,10 @@ TEST(ControllerComputedTorque, IsEquations3And5WithTrueParameters) {
 }
 
 // torque() is what the simulator's outputs call, without the state derivative: the same bits as
-// evaluate()'s torque at any state, and from the states before output_states() alone, for the
-// paper's MRAC, one with friction compensation and the applied-torque remedy at its limits, a
-// chain's physically consistent MRAC, and the controllers that keep the default
-// (Hajjir-Schwartz, computed torque).
+// evaluate()'s torque at any state, and (with an output's projection) from the states before
+// output_states() alone, for the paper's MRAC, one with friction compensation and the
+// applied-torque remedy at its limits, a chain's physically consistent MRAC, and the controllers
+// that keep the default (Hajjir-Schwartz, computed torque).
 TEST(ControllerTorque, IsTheTorqueOfEvaluateBitForBit) {
   simtest::Json friction = paper_json("mrac");
   friction["controller"]["friction_compensation"] = {{"viscous", {0.5, 0.3}}, {"coulomb", {0.2, 0.1}}};
@@ -290,6 +292,13 @@ TEST(ControllerTorque, IsTheTorqueOfEvaluateBitForBit) {
       ctrl->velocity_estimate(in, x.data(), vel);
       ctrl->velocity_estimate(in, x_out.data(), vel_out);
       ASSERT_TRUE(testing::matrices_near(vel_out, vel, 0.0)) << d.controller.type << " trial " << trial;
+      if (ctrl->projects()) {  // an output's projection (the chain's physically consistent estimate)
+        std::vector<double> whole = x, leading = x_out;
+        const bool moved = ctrl->project_state(whole.data(), true);
+        ASSERT_EQ(ctrl->project_state(leading.data(), true), moved) << "trial " << trial;
+        for (int k = 0; k < ctrl->output_states(); ++k)
+          ASSERT_EQ(leading[static_cast<std::size_t>(k)], whole[static_cast<std::size_t>(k)]) << "trial " << trial << " state " << k;
+      }
       if (d.scenario.torque_limit.size() == n && (u.cwiseAbs().array() > d.scenario.torque_limit.array()).any()) ++saturated;
     }
   }
