@@ -352,6 +352,7 @@ ChainPhysicalProjection::ChainPhysicalProjection(const Eigen::MatrixXd& K, const
   cut_gnormal_.setZero(m, cuts);
   cut_target_.setZero(cuts);
   cut_metric_.setZero(cuts);
+  cut_root_.setZero(cuts);
   cut_level_.setZero(cuts);
   cut_theta_.setZero(p, cuts);
   theta_origin_.setZero(p);
@@ -414,7 +415,8 @@ bool ChainPhysicalProjection::push_cut(int k, int support, int width, double tar
   // K gn = K Gamma_pi n = Gamma K+^T n (K K+ = I, K N = 0): from the normal's support alone.
   if (width == 10) cut_theta_.col(k).noalias() = gamma_pinv_t_.middleCols<10>(support) * cut_normal_.col(k).segment<10>(support);
   else cut_theta_.col(k) = gamma_pinv_t_.col(support);
-  cut_target_[k] = target, cut_metric_[k] = metric, cut_support_[static_cast<std::size_t>(k)] = support;
+  cut_target_[k] = target, cut_metric_[k] = metric, cut_root_[k] = std::sqrt(metric);
+  cut_support_[static_cast<std::size_t>(k)] = support;
   cut_width_[static_cast<std::size_t>(k)] = width;
   cut_box_[static_cast<std::size_t>(k)] = -1;
   return true;
@@ -478,6 +480,7 @@ void ChainPhysicalProjection::push_box_cut(int k, int code) {
   const double reach = delta_[j] * (1 - kCutSlack);
   cut_target_[k] = up ? -(upper_[j] + reach) : lower_[j] - reach;
   cut_metric_[k] = gamma_[j];
+  cut_root_[k] = std::sqrt(gamma_[j]);
   cut_theta_.col(k).setZero();
   cut_theta_(j, k) = sign * gamma_[j];  // K G = Gamma
   cut_support_[static_cast<std::size_t>(k)] = -1;  // no sparse support: read through theta
@@ -515,10 +518,10 @@ bool ChainPhysicalProjection::project_once(double* pi_ptr, bool box, const doubl
                       cut_target_[a];
     }
     double reference = 0;
-    for (int a = 0; a < k; ++a) reference = std::max(reference, -cut_level_[a] / std::sqrt(cut_metric_[a]));
+    for (int a = 0; a < k; ++a) reference = std::max(reference, -cut_level_[a] / cut_root_[a]);
     if (!(reference > 0)) break;
     for (int a = 0; a < k; ++a) {
-      const double sa = std::sqrt(cut_metric_[a]);
+      const double sa = cut_root_[a];
       cut_qp_.b[a] = cut_level_[a] / (sa * reference);
       if (a < first) continue;  // the metric of earlier cuts is unchanged: only the new rows
       for (int b = 0; b <= a; ++b) {
@@ -534,7 +537,7 @@ bool ChainPhysicalProjection::project_once(double* pi_ptr, bool box, const doubl
           const int at = cut_support_[static_cast<std::size_t>(sparse)], w = cut_width_[static_cast<std::size_t>(sparse)];
           v = cut_normal_.col(sparse).segment(at, w).dot(cut_gnormal_.col(other).segment(at, w));
         }
-        cut_qp_.M(a, b) = cut_qp_.M(b, a) = v / (sa * std::sqrt(cut_metric_[b]));
+        cut_qp_.M(a, b) = cut_qp_.M(b, a) = v / (sa * cut_root_[b]);
       }
     }
     // From the second round on the last multipliers (rescaled with the reference: l scales as
@@ -547,7 +550,7 @@ bool ChainPhysicalProjection::project_once(double* pi_ptr, bool box, const doubl
     theta_ = theta_origin_;  // K pi, from each cut's K gn
     for (int a = 0; a < k; ++a)
       if (cut_qp_.l[a] > 0) {
-        const double step = cut_qp_.l[a] * reference / std::sqrt(cut_metric_[a]);
+        const double step = cut_qp_.l[a] * reference / cut_root_[a];
         pi += step * cut_gnormal_.col(a);
         theta_ += step * cut_theta_.col(a);
       }

@@ -141,6 +141,7 @@ class ChainPhysicalProjection {
   // armature, is written: a box cut has none stored), Gamma_pi times them, targets, supports.
   Eigen::MatrixXd cut_normal_, cut_gnormal_;
   Eigen::VectorXd cut_target_, cut_metric_, origin_;
+  Eigen::VectorXd cut_root_;  // sqrt(cut_metric_), kept with the cut: each round reads it k times
   Eigen::VectorXd cut_level_;  // n . origin - target
   Eigen::MatrixXd cut_theta_;  // K times Gamma_pi times the normal (p per cut)
   Eigen::MatrixXd gamma_pinv_t_;  // Gamma K+^T (p x 11 n)
