@@ -454,11 +454,12 @@ class ClosedLoop {
 };
 
 // odeint's integrate_times with its dense-output stepper: the same steps and the same outputs,
-// bit for bit, with three changes. Each accepted step's result is checked (ClosedLoop::accept). An
-// output inside a step interpolates only the states an output reads (ClosedLoop::output_dim(),
-// into out; the rest of out is stale): the zeta filters, most of the MRAC's state, are a fifth of
-// a continuous run's time when interpolated at every output. The segment's last time is
-// interpolated whole into x, as integrate_times leaves it, and starts the next segment.
+// bit for bit. Each accepted step's result and each output are checked (ClosedLoop::accept,
+// check_output). An output inside a step interpolates only the states an output reads
+// (ClosedLoop::output_dim(), into out; the rest of out is stale): the outputs were a fifth of a
+// continuous run's time, mostly the interpolation of the zeta filters, most of the MRAC's state,
+// which no output reads. The segment's last time is interpolated whole into x, as
+// integrate_times leaves it, and starts the next segment.
 // With Project, a controller that projects its state (ClosedLoop::project) after every accepted
 // step: the outputs are interpolated and then projected, x is the step's projected state, and the
 // stepper restarts from it (its FSAL derivative is then stale). x: in, the state at
@@ -556,6 +557,10 @@ std::vector<double> segment_boundaries(const ScenarioSpec& s) {
   out.back() = s.duration;
   return out;
 }
+
+// The largest |e| [rad] and |u| [N m] an output may have: the metrics sum squares of e, u and
+// of u's rate over outputs at least 1e-9 s apart, which stay far from overflow below it.
+constexpr double kMetricBound = 1e100;
 
 // Online metrics at output samples.
 class MetricsAccumulator {
@@ -738,9 +743,13 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     loop.evaluate(xs.data(), nullptr, t);
     const ControlInput& in = loop.input();
     const Eigen::VectorXd& u = loop.applied_torque();
-    // From finite states (accept(), check_output()) a torque can still overflow.
-    if (!all_finite(u.data(), static_cast<std::size_t>(n))) throw Diverged{t, "non-finite torque at an output", {}};
     for (int i = 0; i < n; ++i) e[i] = xs[static_cast<std::size_t>(i)] - in.qd[i];
+    // From finite states (accept(), check_output()) a torque can still overflow, and the metrics
+    // square e, u and u's rate: beyond kMetricBound their sums would (a NaN fails the test too).
+    for (int i = 0; i < n; ++i)
+      if (!(std::abs(e[i]) <= kMetricBound && std::abs(u[i]) <= kMetricBound))
+        throw Diverged{t, "|e| or |u| beyond 1e100 (rad, N m) at an output, where the metrics' squares would overflow",
+                       Eigen::Map<const Eigen::VectorXd>(xs.data(), 2 * n)};
     ctrl.theta_hat(loop.controller_state(xs), th);
     metrics.add(t, e, u);
     result.end_time = t;

@@ -298,6 +298,28 @@ TEST(SimDivergence, RunawayWithoutABoundIsReportedAsStalledOrNonFinite) {
   expect_clean_divergence(run(j), 2.0);
 }
 
+// Estimates of 1e200 theta: the first output's torque is near 1e202 N m, whose square, in the RMS
+// torque, overflows. The run must end there, at t = 0 with the state it had, and leave every
+// metric finite (it left an infinite RMS torque in metrics.json before).
+TEST(SimDivergence, ATorqueWhoseSquareWouldOverflowEndsTheRun) {
+  Json j = paper_json("mrac");
+  j["scenario"]["theta_hat0_scale"] = 1e200;
+  j["scenario"]["divergence_bound"] = 1e300;
+  j["scenario"]["duration"] = 1;
+  const simtest::Run r = run(j);
+  ASSERT_TRUE(r.result.diverged);
+  EXPECT_EQ(r.result.divergence_reason.find("|e| or |u| beyond 1e100"), 0u) << r.result.divergence_reason;
+  EXPECT_EQ(r.result.diverged_at, 0.0);
+  ASSERT_EQ(r.result.diverged_state.size(), 4);
+  EXPECT_TRUE(testing::matrices_near(r.result.diverged_state, Eigen::VectorXd::Zero(4), 0.0));
+  EXPECT_TRUE(all_finite(r.log));
+  for (const JointMetrics& m : r.result.joints)
+    for (double v : {m.max_abs_error, m.rms_error, m.settling_time, m.final_error, m.max_abs_torque, m.rms_torque,
+                     m.rms_torque_rate, m.saturated_fraction})
+      EXPECT_TRUE(std::isfinite(v));
+  EXPECT_TRUE(r.result.final_theta_hat.allFinite());
+}
+
 TEST(SimDivergence, CliExitsWithStatus3AndWritesMetrics) {
   const std::string dir = testing::temp_dir("sim_divergence_cli");
   testing::write_text(dir + "/design.json", unstable_mrac().dump(2));
