@@ -88,8 +88,8 @@ void runtime_step_chain_7joint_closed_loop(benchmark::State& state) {
 
 // The worst step, not the mean: 600 samples of a slow ramp of every joint, q = 0.3 (1 - e^{-k/200})
 // rad with r = 0.3, each step timed in the thread's CPU time. With a chain's physically consistent
-// estimate the projection's cutting-plane rounds vary per sample (docs/runtime.md, "Not done
-// yet"); counters: the largest step [us] and the steps above 100 us.
+// estimate the projection's cutting-plane rounds vary per sample (docs/runtime.md, "The physical
+// projection's worst step"); counters: the largest step [us] and the steps above 100 us.
 void worst_step(benchmark::State& state, const char* file) {
   mrac::Design d = mrac::load_design(std::string(MRAC_SOURCE_DIR) + "/data/" + file);
   d.scenario.sampling_period = 1e-3;
