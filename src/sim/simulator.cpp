@@ -558,8 +558,10 @@ std::vector<double> segment_boundaries(const ScenarioSpec& s) {
   return out;
 }
 
-// The largest |e| [rad] and |u| [N m] an output may have: the metrics sum squares of e, u and
-// of u's rate over outputs at least 1e-9 s apart, which stay far from overflow below it.
+// The largest |e| [rad] and |u| [N m] an output may have: the metrics sum squares of e, u and of
+// u's rate over at most 1e8 outputs (the loader's cap) of distinct times, more than 1e-17 s apart
+// (output_interval >= duration / 1e8; the end row is more than 1e-9 s from the last), so below
+// it the rate's square is under 1e235 and every sum far from overflow.
 constexpr double kMetricBound = 1e100;
 
 // Online metrics at output samples.

@@ -310,12 +310,14 @@ TEST(SimDivergence, ATorqueWhoseSquareWouldOverflowEndsTheRun) {
   ASSERT_TRUE(r.result.diverged);
   EXPECT_EQ(r.result.divergence_reason.find("|e| or |u| beyond 1e100"), 0u) << r.result.divergence_reason;
   EXPECT_EQ(r.result.diverged_at, 0.0);
+  EXPECT_EQ(r.result.end_time, 0.0);
+  EXPECT_EQ(r.result.output_rows, 0u);  // the row at t = 0 is the one refused
   ASSERT_EQ(r.result.diverged_state.size(), 4);
   EXPECT_TRUE(testing::matrices_near(r.result.diverged_state, Eigen::VectorXd::Zero(4), 0.0));
   EXPECT_TRUE(all_finite(r.log));
   for (const JointMetrics& m : r.result.joints)
     for (double v : {m.max_abs_error, m.rms_error, m.settling_time, m.final_error, m.max_abs_torque, m.rms_torque,
-                     m.rms_torque_rate, m.saturated_fraction})
+                     m.rms_torque_rate, m.saturated_fraction, m.ise, m.itae, m.effort})
       EXPECT_TRUE(std::isfinite(v));
   EXPECT_TRUE(r.result.final_theta_hat.allFinite());
 }
