@@ -214,8 +214,6 @@ class ClosedLoop {
   // q, q' at the latest accepted step (or the run's start), and its time [s].
   const Eigen::VectorXd& accepted_state() const { return accepted_; }
   double accepted_time() const { return accepted_t_; }
-  // The time of the latest right-hand side or output evaluated [s].
-  double time() const { return in_.t; }
   // The leading states an output reads (plant, reference model, Controller::output_states()):
   // the simulator interpolates only these for an output inside a step.
   int output_dim() const { return ctrl_offset_ + (discrete_ ? 0 : controller_->output_states()); }
@@ -563,6 +561,8 @@ std::vector<double> segment_boundaries(const ScenarioSpec& s) {
 // (output_interval >= duration / 1e8; the end row is more than 1e-9 s from the last), so below
 // it the rate's square is under 1e235 and every sum far from overflow.
 constexpr double kMetricBound = 1e100;
+constexpr const char* kMetricOverflow =
+    "|e| or |u| beyond 1e100 (rad, N m) at an output, where the metrics' squares would overflow";
 
 // Online metrics at output samples.
 class MetricsAccumulator {
@@ -738,10 +738,11 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
   std::normal_distribution<double> u_noise(0.0, s.log_noise_u > 0 ? s.log_noise_u : 1.0);
 
   auto record = [&](const State& xs, double t) {
+    const auto q_qdot = [&] { return Eigen::Map<const Eigen::VectorXd>(xs.data(), 2 * n); };
     for (int i = 0; i < n; ++i)
       if (std::abs(xs[static_cast<std::size_t>(i)]) > s.divergence_bound ||
           std::abs(xs[static_cast<std::size_t>(n + i)]) > s.divergence_bound)
-        throw Diverged{t, "|q| or |qdot| beyond scenario.divergence_bound", Eigen::Map<const Eigen::VectorXd>(xs.data(), 2 * n)};
+        throw Diverged{t, "|q| or |qdot| beyond scenario.divergence_bound", q_qdot()};
     loop.evaluate(xs.data(), nullptr, t);
     const ControlInput& in = loop.input();
     const Eigen::VectorXd& u = loop.applied_torque();
@@ -750,8 +751,7 @@ SimulationResult simulate(const Design& design, const LogSink& sink) {
     // square e, u and u's rate: beyond kMetricBound their sums would (a NaN fails the test too).
     for (int i = 0; i < n; ++i)
       if (!(std::abs(e[i]) <= kMetricBound && std::abs(u[i]) <= kMetricBound))
-        throw Diverged{t, "|e| or |u| beyond 1e100 (rad, N m) at an output, where the metrics' squares would overflow",
-                       Eigen::Map<const Eigen::VectorXd>(xs.data(), 2 * n)};
+        throw Diverged{t, kMetricOverflow, q_qdot()};
     ctrl.theta_hat(loop.controller_state(xs), th);
     metrics.add(t, e, u);
     result.end_time = t;
